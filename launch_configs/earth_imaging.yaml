@@ -1,8 +1,11 @@
 # The earth_imaging mission through the node graph (issue 4): the shipped policy flies Boulder in
 # lockstep; the sim writes the mission summary (`corvus launch ... --summary out.json`) and its
 # exit stops the graph. Relative paths resolve against this file's directory.
+# `parameters` reach every node that takes them: `set` (scenario overrides) reaches sim, policy and
+# executive, so `corvus launch ... --set 'parameters.set=[site=lunar]'` flies the Moon everywhere.
+# `corvus launch ... --pace R` flies it paced at R x wall clock instead of lockstep.
 launch: earth_imaging
-parameters: {scenario: earth_imaging}
+parameters: {scenario: earth_imaging, set: []}
 nodes:
   ground:
     node: ground

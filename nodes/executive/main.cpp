@@ -36,7 +36,7 @@ int run_executive(const launch::NodeArguments& args, graph::NodeLog& log) {
   const double deadline_s = p.number("command_deadline_s");
   const auto command_deadline = graph::seconds(deadline_s);
 
-  const sim::EarthImagingScenario scenario = sim::load_earth_imaging_scenario("", {});
+  const sim::EarthImagingScenario scenario = graph::load_scenario(p);
   executive::EarthImagingExecutive exec(
       policy::earth_imaging_executive_params(scenario, *safe_mode));
 

@@ -95,4 +95,10 @@ void require_earth_imaging(const launch::ParameterSet& parameters, std::string_v
                               "' is not flown by this node yet (earth_imaging only)");
 }
 
+sim::EarthImagingScenario load_scenario(const launch::ParameterSet& parameters) {
+  const std::vector<std::string> sets =
+      parameters.has("set") ? parameters.strings("set") : std::vector<std::string>{};
+  return sim::load_earth_imaging_scenario("", sets);
+}
+
 }  // namespace corvus::graph

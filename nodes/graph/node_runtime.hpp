@@ -13,6 +13,7 @@
 #include <string_view>
 
 #include "nodes/launch/node_schema.hpp"
+#include "sim/scenarios/earth_imaging_scenario.hpp"
 
 namespace corvus::graph {
 
@@ -126,6 +127,10 @@ bool take_clocks(R& reader, typename R::Message& clock, StepGate& gate, NodeLog&
 
 /// Refuses (config::ConfigError, one line) a scenario the node executables do not fly yet.
 void require_earth_imaging(const launch::ParameterSet& parameters, std::string_view node);
+
+/// The earth_imaging scenario with the node's `set` overrides (the launch-wide ones reach every
+/// node that reads the scenario, so sim, policy and executive fly the same one).
+sim::EarthImagingScenario load_scenario(const launch::ParameterSet& parameters);
 
 /// Runs a node's main: parses `argv` against the schema of `kind` and calls `body`. A bad
 /// argument or parameter (config::ConfigError) prints one line and returns 2; any other error

@@ -13,6 +13,7 @@
 #include "nodes/dds/participant.hpp"
 #include "nodes/launch/node_schema.hpp"
 #include "sim/config/yaml_config.hpp"
+#include "sim/scenarios/earth_imaging_scenario.hpp"
 
 namespace corvus::launch {
 
@@ -303,6 +304,16 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
       }
     }
     ParameterSet values = validate_parameters(*e.kind, params, shared ? &*shared : nullptr, base);
+    // Scenario overrides are checked here, before anything starts, not by each node at start-up.
+    if (values.has("set") && values.has("scenario") && values.text("scenario") == "earth_imaging") {
+      try {
+        (void)sim::load_earth_imaging_scenario("", values.strings("set"));
+      } catch (const ConfigError& err) {
+        const std::string where = params.has("set") ? "nodes." + e.name + ".parameters.set"
+                                                    : std::string("parameters.set");
+        throw ConfigError(out.file + ": " + where + ": " + err.what());
+      }
+    }
     for (const ParamSpec& p : e.kind->parameters) taken_keys.insert(std::string(p.name));
     if (e.kind->name == "sim" && values.has("summary")) out.summary_path = values.text("summary");
     node.finish();

@@ -24,6 +24,14 @@ ParamSpec scenario_param() {
                    .help = "scenario flown by the graph"};
 }
 
+// Every node that reads the scenario takes the same overrides, so a launch-wide
+// `parameters: {set: [...]}` reaches them all and they fly one scenario.
+ParamSpec scenario_set_param() {
+  return ParamSpec{.name = "set",
+                   .type = ParamType::kAssignments,
+                   .help = "scenario overrides, key.path=value each"};
+}
+
 std::vector<NodeKind> build_table() {
   using T = ParamType;
   std::vector<NodeKind> kinds;
@@ -51,9 +59,13 @@ std::vector<NodeKind> build_table() {
           {.name = "summary",
            .type = T::kOutputFile,
            .help = "mission summary JSON written at the end (set by --summary)"},
-          {.name = "set",
-           .type = T::kAssignments,
-           .help = "scenario overrides, key.path=value each"},
+          scenario_set_param(),
+          {.name = "clock_hz",
+           .type = T::kPositive,
+           .default_value = "10",
+           .when_key = "mode",
+           .when_value = "paced",
+           .help = "wall-clock ticks of /sim/clock per second between decision steps (paced)"},
       }});
   kinds.push_back(NodeKind{.name = "nav",
                            .executable = "corvus-nav",
@@ -69,6 +81,7 @@ std::vector<NodeKind> build_table() {
       .help = "policy inference",
       .parameters = {
           scenario_param(),
+          scenario_set_param(),
           {.name = "policy", .type = T::kInputFile, .required = true, .help = "policy file"},
           {.name = "deterministic", .type = T::kBoolean, .default_value = "true"}}});
   kinds.push_back(NodeKind{
@@ -84,6 +97,7 @@ std::vector<NodeKind> build_table() {
                .executable = "corvus-executive",
                .help = "mode executive",
                .parameters = {scenario_param(),
+                              scenario_set_param(),
                               {.name = "safe_mode",
                                .type = T::kString,
                                .default_value = "charge",
@@ -344,7 +358,8 @@ ParameterSet validate_parameters(const NodeKind& kind, const Section& own, const
         if (source == &own) own.fail(key, "allowed only with " + condition);
         continue;  // a shared value applies only to the nodes it fits
       }
-      if (source == nullptr) own.fail(key, "missing required parameter (with " + condition + ")");
+      if (source == nullptr && p.default_value.empty())
+        own.fail(key, "missing required parameter (with " + condition + ")");
     }
     if (source == nullptr) {
       if (p.required) own.fail(key, "missing required parameter");

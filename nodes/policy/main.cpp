@@ -35,7 +35,7 @@ int run_policy(const launch::NodeArguments& args, graph::NodeLog& log) {
   graph::require_earth_imaging(p, "corvus-policy");
   const std::string path = p.text("policy");
   const bool deterministic = p.boolean("deterministic");
-  const sim::EarthImagingScenario scenario = sim::load_earth_imaging_scenario("", {});
+  const sim::EarthImagingScenario scenario = graph::load_scenario(p);
   const policy::EarthImagingObservationScales scales =
       policy::earth_imaging_observation_scales(scenario);
   const std::vector<std::string> observation_names(policy::earth_imaging_observation_names.begin(),

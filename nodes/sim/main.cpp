@@ -1,10 +1,15 @@
 // corvus-sim: the earth_imaging dynamics simulator as a node (DESIGN.md, "One decision step, as
-// data"; "Time", lockstep). Per decision step k it publishes /sim/clock, /sim/measurement,
-// /sim/resources, /sim/science and /sim/truth for k, waits for /fsw/config of step k (deadline
-// config_deadline_s; on a miss it flies the executive's safe configuration and says so), then
-// integrates the step and books it exactly as EarthImagingEnv::step does. At the end of the
-// episode it publishes /sim/clock with episode_done, writes the mission summary (the JSON of
-// `corvus eval --episodes 1`) and exits 0.
+// data"; "Time"). Per decision step k it publishes /sim/clock, /sim/measurement, /sim/resources,
+// /sim/science and /sim/truth for k, takes /fsw/config of step k, then integrates the step and
+// books it exactly as EarthImagingEnv::step does.
+// - lockstep: waits for /fsw/config of k (deadline config_deadline_s); on a miss it holds the last
+//   configuration and says so.
+// - paced: step k starts at wall t0 + k dt / rate and the sim never waits; /sim/clock also ticks
+//   clock_hz times a wall second; a configuration that misses its step is counted late and the
+//   last one is held.
+// At the end of the episode it publishes /sim/clock with episode_done, writes the mission summary
+// (the JSON of `corvus eval --episodes 1` plus a "graph" object: nodes/graph/mission_stats.hpp)
+// and exits 0.
 #include <chrono>
 #include <cstdint>
 #include <mutex>
@@ -18,6 +23,7 @@
 #include "nodes/dds/shutdown.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
 #include "nodes/graph/earth_imaging_messages.hpp"
+#include "nodes/graph/mission_stats.hpp"
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/node_runtime.hpp"
 #include "policy/env/earth_imaging_env.hpp"
@@ -32,15 +38,13 @@ using std::chrono::steady_clock;
 int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
   const launch::ParameterSet& p = args.parameters;
   graph::require_earth_imaging(p, "corvus-sim");
-  if (p.text("mode") != "lockstep")
-    throw config::ConfigError("corvus-sim --param: mode: 'paced' is not implemented yet");
+  const bool paced = p.text("mode") == "paced";
+  const double rate = paced ? p.number("rate") : 0.0;
+  const double clock_hz = paced ? p.number("clock_hz") : 0.0;
   const std::uint64_t seed = p.unsigned_integer("seed");
   const auto config_deadline = graph::seconds(p.number("config_deadline_s"));
   const std::string summary = p.has("summary") ? p.text("summary") : std::string();
-  const std::vector<std::string> sets =
-      p.has("set") ? p.strings("set") : std::vector<std::string>{};
-
-  const sim::EarthImagingScenario scenario = sim::load_earth_imaging_scenario("", sets);
+  const sim::EarthImagingScenario scenario = graph::load_scenario(p);
   const shield::Shield rules = shield::Shield::embedded("earth_imaging");
   const executive::EarthImagingExecutive safe_executive(
       policy::earth_imaging_executive_params(scenario));
@@ -104,7 +108,8 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
   clock.episode_seed(seed);
   clock.step_duration_ns(std::llround(scenario.decision_step_s * 1e9));
   clock.last_step(scenario.episode_steps - 1);
-  clock.time_mode(msg::TIME_MODE_LOCKSTEP);
+  clock.time_mode(paced ? msg::TIME_MODE_PACED : msg::TIME_MODE_LOCKSTEP);
+  clock.pace_rate(rate);
   msg::Measurement meas;
   meas.header().source() = args.name.c_str();
   msg::Resources res;
@@ -119,6 +124,14 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
   int steps = 0;
   int missed = 0;
   bool done = false;
+  bool in_safe_mode = false;
+  // Paced: a boundary per step and clock_hz ticks a wall second, plus slack.
+  const double episode_wall_s =
+      paced ? scenario.episode_steps * scenario.decision_step_s / rate : 0.0;
+  graph::MissionGraphStats stats(
+      rate, scenario.episode_steps,
+      paced ? static_cast<std::size_t>(episode_wall_s * clock_hz) + scenario.episode_steps + 16
+            : 0);
   const auto publish_boundary = [&](bool episode_done) {
     const sim::EarthImagingTelemetry& tm = world.telemetry();
     clock.header().step(tm.step);
@@ -139,41 +152,19 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
     return ok;
   };
 
-  const auto wall_start = steady_clock::now();
-  while (!done) {
+  // Books step k on `config` (the executive's /fsw/config of k, or nullptr: hold the last
+  // configuration, as DESIGN.md "Time" says, and report it) and integrates it, exactly as
+  // EarthImagingEnv::step does.
+  sim::FswConfiguration held = safe_config;  // before any configuration arrives: the safe one
+  const auto fly_step = [&](const msg::FswConfig* config_in) {
     const std::int64_t k = world.telemetry().step;
-    if (!publish_boundary(false)) log.error("publishing step " + std::to_string(k) + " failed");
-
-    // Wait for /fsw/config of step k.
-    bool have = false;
-    const auto deadline = steady_clock::now() + config_deadline;
-    while (!have && !dds::shutdown_requested() && steady_clock::now() < deadline) {
-      wake.wait(std::chrono::milliseconds(20));
-      while (config_r.take(scratch)) {
-        const std::int64_t s = scratch.header().step();
-        if (auto why = graph::check_config(scratch)) {
-          log.reject(config_r.topic().name, s, *why);
-        } else if (s != k) {
-          log.reject(config_r.topic().name, s,
-                     "not the step being flown (" + std::to_string(k) + ")");
-        } else {
-          config_msg = scratch;
-          have = true;
-        }
-      }
-    }
-    if (dds::shutdown_requested()) {
-      log.info("shutdown requested at step " + std::to_string(k) + "; no summary written");
-      return 0;
-    }
-
     info = policy::EarthImagingStepInfo{};
     info.step = k;
     info.in_access = world.telemetry().target_view.in_access;
     sim::FswConfiguration config;
-    if (have) {
-      const msg::ExecutiveRecord& r = config_msg.record();
-      config = graph::to_configuration(config_msg, scenario.decision_step_s);
+    if (config_in != nullptr) {
+      const msg::ExecutiveRecord& r = config_in->record();
+      config = graph::to_configuration(*config_in, scenario.decision_step_s);
       info.requested_action = r.requested_mode();
       info.commanded_action = r.commanded_mode();
       info.executed_action = r.executed_mode();
@@ -185,37 +176,159 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
       info.image_a = r.image_a();
       info.image_b = r.image_b();
       info.matched_preference = r.matched_preference();
-      if (k == 0) shield_enabled = r.shield_state() >= 0 || config_msg.safe_mode();
+      if (k == 0) shield_enabled = r.shield_state() >= 0 || config_in->safe_mode();
       t_a = r.time_since_capture_s()[0];
       t_b = r.time_since_capture_s()[1];
     } else {
-      // The executive is silent: fly its declared safe configuration and report it.
       ++missed;
-      log.error("no /fsw/config for step " + std::to_string(k) + " within " +
-                std::to_string(p.number("config_deadline_s")) +
-                " s; flying the safe configuration");
-      heartbeat.set_state(msg::NODE_SAFE_MODE, "no /fsw/config");
-      config = safe_config;
-      info.requested_action = info.commanded_action = info.executed_action = safe_config.mode;
-      info.mode_switch = previous_mode >= 0 && safe_config.mode != previous_mode;
+      heartbeat.set_state(msg::NODE_SAFE_MODE, "no /fsw/config: holding the last configuration");
+      config = held;
+      info.requested_action = info.commanded_action = info.executed_action = held.mode;
+      info.mode_switch = previous_mode >= 0 && held.mode != previous_mode;
       executive::ImagingFsm fsm({scenario.image_a_interval_s, scenario.image_b_interval_s});
       fsm.reset(t_a, t_b);
       info.preferred = fsm.preferred();
-      fsm.advance(static_cast<executive::ImagingMode>(safe_config.mode), info.in_access,
+      fsm.advance(static_cast<executive::ImagingMode>(held.mode), info.in_access,
                   scenario.decision_step_s);
       t_a = fsm.time_since_image_a_s();
       t_b = fsm.time_since_image_b_s();
     }
     previous_mode = info.executed_action;
-
+    held = config;
     world.advance(config);
     ++steps;
     const policy::EarthImagingStepEnd end = policy::finish_earth_imaging_step(world, steps, info);
     metrics.add(info, world.telemetry());
     last_reward = info.reward;
     done = end.terminated || end.truncated;
+  };
+  // Takes the waiting /fsw/config samples; a well-formed one of step k (the step being flown and
+  // not flown yet) is copied to config_msg and true returned. One of a step already flown is late.
+  const auto take_config = [&](std::int64_t k, bool flown) {
+    bool got = false;
+    while (config_r.take(scratch)) {
+      const std::int64_t s = scratch.header().step();
+      if (auto why = graph::check_config(scratch)) {
+        log.reject(config_r.topic().name, s, *why);
+      } else if (s < k || (s == k && flown)) {
+        stats.config_late();
+        log.reject(config_r.topic().name, s, "late: step already flown");
+      } else if (s > k) {
+        log.reject(config_r.topic().name, s,
+                   "not the step being flown (" + std::to_string(k) + ")");
+      } else {
+        config_msg = scratch;
+        got = true;
+      }
+    }
+    return got;
+  };
+  const auto seconds_since = [](steady_clock::time_point t) {
+    return std::chrono::duration<double>(steady_clock::now() - t).count();
+  };
+
+  const auto wall_start = steady_clock::now();
+  if (!paced) {
+    // Lockstep: publish k, wait for /fsw/config of k (bounded by the deadline), integrate.
+    while (!done) {
+      const std::int64_t k = world.telemetry().step;
+      if (!publish_boundary(false)) log.error("publishing step " + std::to_string(k) + " failed");
+      const auto published = steady_clock::now();
+      bool have = false;
+      const auto deadline = published + config_deadline;
+      while (!have && !dds::shutdown_requested() && steady_clock::now() < deadline) {
+        wake.wait(std::chrono::milliseconds(20));
+        have = take_config(k, false);
+      }
+      if (dds::shutdown_requested()) {
+        log.info("shutdown requested at step " + std::to_string(k) + "; no summary written");
+        return 0;
+      }
+      if (have) {
+        stats.config_received(k, seconds_since(published), config_msg.safe_mode());
+        if (config_msg.safe_mode() != in_safe_mode) {
+          in_safe_mode = config_msg.safe_mode();
+          log.info(std::string(in_safe_mode ? "the executive is in its safe mode"
+                                            : "the executive left its safe mode") +
+                   " at step " + std::to_string(k));
+        }
+      } else {
+        stats.config_missing(k);
+        log.error("no /fsw/config for step " + std::to_string(k) + " within " +
+                  std::to_string(p.number("config_deadline_s")) +
+                  " s; holding the last configuration");
+      }
+      fly_step(have ? &config_msg : nullptr);
+    }
+  } else {
+    // Paced: step k starts at wall t0 + k dt / rate and the sim never waits. /sim/clock also
+    // ticks clock_hz times a wall second, each tick on its own schedule, carrying the sim time it
+    // stands for. A step is integrated as soon as its configuration arrives, or at its end
+    // holding the last configuration.
+    const double step_wall_s = scenario.decision_step_s / rate;
+    const double tick_wall_s = 1.0 / clock_hz;
+    const auto at = [&](double wall_s) {
+      return wall_start + std::chrono::duration_cast<steady_clock::duration>(
+                              std::chrono::duration<double>(wall_s));
+    };
+    std::int64_t tick = 1;
+    std::int64_t k = 0;
+    stats.clock_published(seconds_since(wall_start));
+    auto published = steady_clock::now();
+    if (!publish_boundary(false)) log.error("publishing step 0 failed");
+    bool flown = false;
+    while (true) {
+      const double end_s = static_cast<double>(k + 1) * step_wall_s;
+      // Ticks that coincide with the boundary (within 1 us) are the boundary's own clock.
+      while (static_cast<double>(tick) * tick_wall_s <= static_cast<double>(k) * step_wall_s)
+        ++tick;
+      const double tick_s = static_cast<double>(tick) * tick_wall_s;
+      const bool tick_first = tick_s < end_s - 1e-6;
+      const auto wake_at = at(tick_first ? tick_s : end_s);
+      while (steady_clock::now() < wake_at && !dds::shutdown_requested()) {
+        const auto left = wake_at - steady_clock::now();
+        wake.wait(std::min<steady_clock::duration>(left, std::chrono::milliseconds(20)));
+        if (take_config(k, flown)) {
+          stats.config_received(k, seconds_since(published), config_msg.safe_mode());
+          fly_step(&config_msg);
+          flown = true;
+        }
+      }
+      if (dds::shutdown_requested()) {
+        log.info("shutdown requested at step " + std::to_string(k) + "; no summary written");
+        return 0;
+      }
+      if (tick_first) {
+        clock.header().step(k);
+        clock.header().sim_time_ns(std::llround(tick_s * rate * 1e9));
+        clock.episode_done(false);
+        stats.clock_published(seconds_since(at(tick_s)));
+        if (!clock_w.publish(clock)) log.error("publishing a /sim/clock tick failed");
+        ++tick;
+        continue;
+      }
+      // End of step k.
+      if (take_config(k, flown)) {  // arrived at the last moment
+        stats.config_received(k, seconds_since(published), config_msg.safe_mode());
+        fly_step(&config_msg);
+        flown = true;
+      }
+      if (!flown) {
+        stats.config_missing(k);
+        log.error("no /fsw/config for step " + std::to_string(k) +
+                  " before its end; holding the last configuration");
+        fly_step(nullptr);
+      }
+      if (done) break;
+      k = world.telemetry().step;
+      flown = false;
+      stats.clock_published(seconds_since(at(end_s)));  // lateness of the schedule, not of DDS
+      published = steady_clock::now();
+      if (!publish_boundary(false)) log.error("publishing step " + std::to_string(k) + " failed");
+    }
   }
   const double wall_s = std::chrono::duration<double>(steady_clock::now() - wall_start).count();
+  stats.finish(steps, wall_s);
 
   // End of the episode: tell the graph, write the summary, exit.
   if (!publish_boundary(true)) log.error("publishing the end of the episode failed");
@@ -236,7 +349,8 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
                 static_cast<unsigned long long>(world.trajectory_hash()));
   log.info(line);
   if (!summary.empty()) {
-    cli::write_file_atomically(summary, policy::earth_imaging_eval_json(result));
+    cli::write_file_atomically(
+        summary, graph::summary_with_graph(policy::earth_imaging_eval_json(result), stats));
     log.info("wrote " + summary);
   }
   heartbeat.set_state(msg::NODE_STOPPING, "episode done");

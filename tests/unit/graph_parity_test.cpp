@@ -40,6 +40,8 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kParityDomain = 226;
 constexpr int kRogueDomain = 227;
+constexpr int kLunarDomain = 224;
+constexpr int kPacedDomain = 225;
 constexpr std::uint64_t kSeed = 1000000;  // launch_configs/earth_imaging.yaml
 const std::string kLaunchFile =
     std::string(CORVUS_SOURCE_DIR) + "/launch_configs/earth_imaging.yaml";
@@ -78,9 +80,10 @@ struct RunResult {
 // Runs `corvus launch FILE --summary SUMMARY` on `domain` with its output in `log`; bounded by
 // `timeout` (then SIGINT, and SIGKILL 10 s later, to the launcher's pid only).
 RunResult run_launch(int domain, const fs::path& summary, const fs::path& log,
-                     std::chrono::seconds timeout) {
+                     std::chrono::seconds timeout, const std::vector<std::string>& extra = {}) {
   const std::string corvus = (bin_dir() / "corvus").string();
   std::vector<std::string> args = {corvus, "launch", kLaunchFile, "--summary", summary.string()};
+  args.insert(args.end(), extra.begin(), extra.end());
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -140,9 +143,9 @@ struct InProcess {
 };
 
 // The same mission in process: `corvus eval --policy <shipped> --episodes 1 --seed 1000000`.
-InProcess run_in_process() {
+InProcess run_in_process(const std::vector<std::string>& sets = {}) {
   const corvus::sim::EarthImagingScenario scenario =
-      corvus::sim::load_earth_imaging_scenario("", {});
+      corvus::sim::load_earth_imaging_scenario("", sets);
   corvus::policy::EarthImagingEnv env(scenario, corvus::shield::Shield::embedded("earth_imaging"),
                                       corvus::policy::EarthImagingEnvOptions{true});
   auto pi = corvus::policy::make_earth_imaging_network_policy(kPolicy);
@@ -191,11 +194,60 @@ TEST(GraphParity, LaunchedGraphMatchesInProcessRun) {
   const InProcess ref = run_in_process();
   expect_parity(graph, ref);
   EXPECT_NE(output.find(", 0 missed configs"), std::string::npos) << output;
+  const nlohmann::json& g = graph["graph"];
+  EXPECT_EQ(g["time_mode"], "lockstep");
+  EXPECT_EQ(g["steps"], 90);
+  EXPECT_EQ(g["configs_missing"], 0);
+  EXPECT_EQ(g["safe_mode_steps"], 0);
+  EXPECT_EQ(g["step_latency_ms"]["count"], 90);
   std::printf(
       "graph mission (corvus launch, 6 processes): %.3f s wall; in process: %.4f s; "
       "trajectory hash %s (graph) vs %s (in process)\n",
       run.wall_s, ref.wall_s, graph["episodes"][0]["trajectory_hash"].get<std::string>().c_str(),
       hex(ref.hash).c_str());
+}
+
+// A launch-wide scenario override reaches every node that reads the scenario (sim, policy,
+// executive): the graph flies the lunar orbit and target exactly as `corvus eval --set site=lunar`.
+TEST(GraphParity, LaunchWideScenarioOverrideReachesEveryNode) {
+  TempDir dir;
+  const fs::path summary = dir.path / "summary.json";
+  const fs::path log = dir.path / "launch.log";
+  const RunResult run =
+      run_launch(kLunarDomain, summary, log, 45s, {"--set", "parameters.set=[site=lunar]"});
+  const std::string output = read_file(log);
+  ASSERT_FALSE(run.timed_out) << output;
+  ASSERT_EQ(run.exit_code, 0) << output;
+  const nlohmann::json graph = nlohmann::json::parse(read_file(summary));
+  EXPECT_EQ(graph["site"], "lunar");
+  expect_parity(graph, run_in_process({"site=lunar"}));
+}
+
+// Paced (hardware-in-the-loop style) at 3600 x wall clock: 0.05 s a decision step. The graph
+// answers in about a millisecond, so no configuration is late and the trajectory is the lockstep
+// one; the summary says how the schedule went.
+TEST(GraphParity, PacedGraphKeepsItsScheduleAndMatchesInProcessRun) {
+  TempDir dir;
+  const fs::path summary = dir.path / "summary.json";
+  const fs::path log = dir.path / "launch.log";
+  const RunResult run = run_launch(kPacedDomain, summary, log, 60s, {"--pace", "3600"});
+  const std::string output = read_file(log);
+  ASSERT_FALSE(run.timed_out) << output;
+  ASSERT_EQ(run.exit_code, 0) << output;
+  const nlohmann::json graph = nlohmann::json::parse(read_file(summary));
+  const nlohmann::json& g = graph["graph"];
+  EXPECT_EQ(g["time_mode"], "paced");
+  EXPECT_EQ(g["rate"], 3600.0);
+  EXPECT_EQ(g["steps"], 90);
+  EXPECT_EQ(g["configs_late"], 0) << output;
+  EXPECT_EQ(g["configs_missing"], 0) << output;
+  // 90 steps of 180 s at 3600 x: 4.5 s of wall clock (the schedule, not the graph's speed).
+  EXPECT_NEAR(g["wall_s"].get<double>(), 90 * 180.0 / 3600.0, 0.2);
+  EXPECT_EQ(g["step_latency_ms"]["count"], 90);
+  expect_parity(graph, run_in_process());
+  std::printf("paced x3600: wall %.3f s, step latency p50 %.3f ms, clock lateness p99 %.3f ms\n",
+              g["wall_s"].get<double>(), g["step_latency_ms"]["p50"].get<double>(),
+              g["clock_lateness_ms"]["p99"].get<double>());
 }
 
 TEST(GraphParity, RoguePublisherIsRejectedAndMissionUnaffected) {

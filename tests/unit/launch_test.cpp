@@ -524,7 +524,7 @@ parameters: {scenario: earth_imaging}
 nodes:
   sim:
     node: sim
-    parameters: {seed: 7, set: [spacecraft.mass_kg=300, "orbit.a_km=7000"]}
+    parameters: {seed: 7, set: [spacecraft.mass_kg=300, "site=indian_ocean"]}
     on_exit: shutdown
   policy:
     node: policy
@@ -567,7 +567,7 @@ TEST_F(LaunchFileTest, ResolvesEveryNodeIntoItsCommandLine) {
                           dir_.str("bin/corvus-sim"), "--name", "sim", "--domain-id", "17",
                           "--param", "scenario=earth_imaging", "--param", "seed=7", "--param",
                           "mode=lockstep", "--param", "config_deadline_s=5", "--param",
-                          "set=spacecraft.mass_kg=300", "--param", "set=orbit.a_km=7000"}));
+                          "set=spacecraft.mass_kg=300", "--param", "set=site=indian_ocean"}));
   const NodeSpec& policy = d.nodes[1];
   EXPECT_TRUE(policy.respawn);
   EXPECT_EQ(policy.respawn_delay_s, 1.5);
@@ -692,7 +692,10 @@ TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
        "nodes.sim.parameters.set: element 0: expected key.path=value, got 'nonsense'"},
       {"  sim: {node: sim, parameters: {sed: 1}}\n",
        "nodes.sim.parameters.sed: unknown parameter of a sim node (it takes: scenario, seed, mode, "
-       "rate, config_deadline_s, summary, set)"},
+       "rate, config_deadline_s, summary, set, clock_hz)"},
+      {"  sim: {node: sim, parameters: {seed: 1, set: [spacecraft.mass=1]}}\n",
+       "nodes.sim.parameters.set: --set spacecraft.mass=1: unknown key 'spacecraft.mass' in "
+       "earth_imaging.yaml"},
       {"  sim: {node: sim, parameters: {seed: 1}, respawnn: true}\n",
        "nodes.sim.respawnn: unknown key"},
       {"  sim: {node: sim, parameters: {seed: 1}, on_exit: stop}\n",
@@ -842,7 +845,7 @@ TEST_F(LaunchFileTest, NodesParseWhatTheLauncherPasses) {
   EXPECT_FALSE(sim.parameters.has("rate"));
   EXPECT_EQ(sim.parameters.number("config_deadline_s"), 5.0);
   EXPECT_EQ(sim.parameters.strings("set"),
-            (std::vector<std::string>{"spacecraft.mass_kg=300", "orbit.a_km=7000"}));
+            (std::vector<std::string>{"spacecraft.mass_kg=300", "site=indian_ocean"}));
   const NodeArguments policy = parse_node_arguments("policy", args_of(d.nodes[1]));
   EXPECT_EQ(policy.parameters.text("policy"), dir_.str("policies/p.yaml"));
   EXPECT_TRUE(policy.parameters.boolean("deterministic"));
@@ -871,7 +874,7 @@ TEST_F(LaunchFileTest, NodesParseWhatTheLauncherPasses) {
             "corvus-sim --param: rate: allowed only with mode: paced");
   EXPECT_EQ(error_of("sim", with({"--param", "sed=1"})),
             "corvus-sim --param sed: unknown parameter of a sim node (it takes: scenario, seed, "
-            "mode, rate, config_deadline_s, summary, set)");
+            "mode, rate, config_deadline_s, summary, set, clock_hz)");
   EXPECT_EQ(error_of("sim", with({"--param", "seed=1", "--param", "seed=2"})),
             "corvus-sim --param seed: given twice");
   EXPECT_EQ(error_of("sim", with({"--domain-id", "999"})),

@@ -1,0 +1,86 @@
+#include "nodes/graph/mission_stats.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+namespace corvus::graph {
+
+Percentiles percentiles(std::vector<double> samples) {
+  Percentiles p;
+  p.count = samples.size();
+  if (samples.empty()) return p;
+  std::sort(samples.begin(), samples.end());
+  // Nearest rank: the smallest value with at least q of the sample at or below it.
+  const auto rank = [&](double q) {
+    const auto r = static_cast<std::size_t>(std::ceil(q * static_cast<double>(samples.size())));
+    return samples[std::clamp<std::size_t>(r, 1, samples.size()) - 1];
+  };
+  p.p50 = rank(0.50);
+  p.p99 = rank(0.99);
+  p.max = samples.back();
+  return p;
+}
+
+MissionGraphStats::MissionGraphStats(double paced_rate, int steps, std::size_t clock_events)
+    : rate_(paced_rate) {
+  latency_s_.reserve(static_cast<std::size_t>(std::max(steps, 0)));
+  clock_lateness_s_.reserve(clock_events);
+  gaps_.reserve(16);
+}
+
+void MissionGraphStats::add_gap_step(std::int64_t k) {
+  if (!gaps_.empty() && gaps_.back().second + 1 == k) {
+    gaps_.back().second = k;
+  } else {
+    gaps_.emplace_back(k, k);
+  }
+}
+
+void MissionGraphStats::config_received(std::int64_t k, double latency_s, bool safe_mode) {
+  latency_s_.push_back(latency_s);
+  if (safe_mode) {
+    ++safe_mode_steps_;
+    add_gap_step(k);
+  }
+}
+
+void MissionGraphStats::config_missing(std::int64_t k) {
+  ++configs_missing_;
+  add_gap_step(k);
+}
+
+void MissionGraphStats::clock_published(double lateness_s) {
+  clock_lateness_s_.push_back(lateness_s);
+}
+
+namespace {
+nlohmann::ordered_json ms(const Percentiles& p) {
+  return {{"p50", p.p50 * 1e3}, {"p99", p.p99 * 1e3}, {"max", p.max * 1e3}, {"count", p.count}};
+}
+}  // namespace
+
+std::string MissionGraphStats::json() const {
+  nlohmann::ordered_json j;
+  j["time_mode"] = rate_ > 0.0 ? "paced" : "lockstep";
+  if (rate_ > 0.0) j["rate"] = rate_;
+  j["steps"] = steps_;
+  j["wall_s"] = wall_s_;
+  j["configs_missing"] = configs_missing_;
+  j["configs_late"] = configs_late_;
+  j["safe_mode_steps"] = safe_mode_steps_;
+  nlohmann::ordered_json gaps = nlohmann::ordered_json::array();
+  for (const auto& [first, last] : gaps_) gaps.push_back({first, last});
+  j["safe_mode_intervals"] = gaps;
+  j["step_latency_ms"] = ms(percentiles(latency_s_));
+  if (rate_ > 0.0) j["clock_lateness_ms"] = ms(percentiles(clock_lateness_s_));
+  return j.dump();
+}
+
+std::string summary_with_graph(const std::string& summary_json, const MissionGraphStats& stats) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::parse(summary_json);
+  j["graph"] = nlohmann::ordered_json::parse(stats.json());
+  return j.dump(2) + "\n";
+}
+
+}  // namespace corvus::graph
