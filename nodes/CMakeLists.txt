@@ -13,6 +13,13 @@ add_library(corvus_executive STATIC ${CORVUS_EXECUTIVE_SOURCES})
 target_include_directories(corvus_executive PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(corvus_executive PUBLIC corvus_sim)
 
+# corvus_nav: the small-body EKF (logic only, no DDS); corvus-nav's main.cpp is the node.
+file(GLOB CORVUS_NAV_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/nav/*.cpp)
+list(REMOVE_ITEM CORVUS_NAV_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/nav/main.cpp)  # corvus-nav
+add_library(corvus_nav STATIC ${CORVUS_NAV_SOURCES})
+target_include_directories(corvus_nav PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(corvus_nav PUBLIC corvus_sim)
+
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/corvus/CMakeLists.txt)
   add_subdirectory(corvus)
 endif()

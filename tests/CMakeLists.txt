@@ -80,6 +80,11 @@ corvus_cli_refusal(launch_pace_without_sim "--pace: .*no_sim.yaml has no sim nod
 corvus_cli_refusal(launch_bad_pace "--pace" launch ${LAUNCH_DATA}/no_sim.yaml --pace 0)
 # ---- end corvus launch
 
+# ---- small_body navigation: the EKF tests link the nav logic library.
+if(TARGET ekf_test)
+  target_link_libraries(ekf_test PRIVATE corvus_nav)
+endif()
+
 # ---- corvus topic / corvus bag: every bad argument is refused before any DDS entity exists.
 corvus_cli_refusal(topic_unknown "corvus topic: unknown topic '/sim/clok' \\(corvus topics: /sim/clock, "
                    topic echo /sim/clok)

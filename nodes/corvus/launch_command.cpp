@@ -114,8 +114,12 @@ Command add_launch_command(CLI::App& app) {
     for (const std::string& line : launch::node_summary_lines(outcome)) note(line);
     if (!desc.summary_path.empty()) {
       if (const auto text = launch::read_file_if_changed(desc.summary_path, summary_before)) {
-        std::fputs(text->c_str(), stdout);
-        if (!text->empty() && text->back() != '\n') std::fputc('\n', stdout);
+        try {
+          std::fputs(launch::mission_summary_text(*text, desc.summary_path).c_str(), stdout);
+        } catch (const std::exception& e) {
+          note(std::string("FAILED: ") + e.what());
+          return outcome.exit_code != 0 ? outcome.exit_code : 1;
+        }
         std::fflush(stdout);
       } else {
         note("no mission summary was written to " + desc.summary_path);

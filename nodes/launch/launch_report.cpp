@@ -142,4 +142,67 @@ std::string utc_now_iso8601() {
   return buf;
 }
 
+std::string mission_summary_text(const std::string& summary_json, const std::string& source) {
+  nlohmann::ordered_json j;
+  try {
+    j = nlohmann::ordered_json::parse(summary_json);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(source + ": not JSON: " + e.what());
+  }
+  if (!j.contains("episodes") || !j["episodes"].is_array() || j["episodes"].size() != 1)
+    throw std::runtime_error(source + ": episodes: expected the one episode of a mission");
+  const nlohmann::ordered_json& e = j["episodes"][0];
+  std::ostringstream out;
+  char line[256];
+  const auto text = [&](const char* key) {
+    return j.contains(key) && j[key].is_string() ? j[key].get<std::string>() : std::string("?");
+  };
+  std::snprintf(line, sizeof line, "%s  site=%s  policy=%s  shield=%s  seed=%s  (one mission)\n",
+                text("scenario").c_str(), text("site").c_str(), text("policy").c_str(),
+                j.value("shield", false) ? "on" : "off",
+                e.value("seed", nlohmann::json()).dump().c_str());
+  out << line;
+  std::snprintf(line, sizeof line, "%-30s %14s\n", "metric", "value");
+  out << line << std::string(45, '-') << "\n";
+  for (const auto& [key, value] : e.items()) {
+    if (!value.is_number() || key == "seed") continue;
+    std::snprintf(line, sizeof line, "%-30s %14.6g\n", key.c_str(), value.get<double>());
+    out << line;
+  }
+  out << std::string(45, '-') << "\n";
+  out << "failure: " << e.value("failure", std::string("?")) << "\n";
+  out << "shield overrides by rule:";
+  bool any = false;
+  if (e.contains("shield_overrides") && e["shield_overrides"].is_object()) {
+    for (const auto& [rule, n] : e["shield_overrides"].items()) {
+      if (n.is_number() && n.get<double>() > 0) {
+        out << " " << rule << "=" << n.dump();
+        any = true;
+      }
+    }
+  }
+  out << (any ? "" : " none") << "\n";
+  out << "trajectory hash: " << e.value("trajectory_hash", std::string("?")) << "\n";
+  if (j.contains("graph") && j["graph"].is_object()) {
+    const nlohmann::ordered_json& g = j["graph"];
+    const auto ms = [&](const char* key, const char* field) {
+      return g.contains(key) && g[key].contains(field) ? g[key][field].get<double>() : 0.0;
+    };
+    std::string mode = g.value("time_mode", std::string("?"));
+    if (g.contains("rate")) mode += " x" + g["rate"].dump();
+    std::snprintf(line, sizeof line,
+                  "graph: %s, %d steps in %.3f s wall; decision step p50 %.3f ms, p99 %.3f ms\n",
+                  mode.c_str(), g.value("steps", 0), g.value("wall_s", 0.0),
+                  ms("step_latency_ms", "p50"), ms("step_latency_ms", "p99"));
+    out << line;
+    out << "graph: configurations missing " << g.value("configs_missing", 0) << ", late "
+        << g.value("configs_late", 0) << "; steps on the executive's safe mode "
+        << g.value("safe_mode_steps", 0);
+    if (g.contains("safe_mode_intervals") && !g["safe_mode_intervals"].empty())
+      out << " (steps " << g["safe_mode_intervals"].dump() << ")";
+    out << "\n";
+  }
+  return out.str();
+}
+
 }  // namespace corvus::launch

@@ -33,6 +33,11 @@ FileStamp file_stamp(const std::string& path);
 /// The file's text if it exists and differs from `before` (it was written since), else nullopt.
 std::optional<std::string> read_file_if_changed(const std::string& path, const FileStamp& before);
 
+/// The mission summary JSON (the sim's: `corvus eval`'s metrics for one episode plus its "graph"
+/// object) as the table `corvus launch` prints. Throws std::runtime_error naming `source` if the
+/// text is not such a summary.
+std::string mission_summary_text(const std::string& summary_json, const std::string& source);
+
 /// The current UTC time as "2025-01-31T12:00:00Z".
 std::string utc_now_iso8601();
 

@@ -246,10 +246,16 @@ std::string format_earth_imaging_summary(const EarthImagingEvalResult& r) {
   out << (std::all_of(overrides.begin(), overrides.end(), [](long o) { return o == 0; }) ? " none"
                                                                                          : "")
       << "\n";
-  std::uint64_t combined = 0xcbf29ce484222325ULL;
-  for (const auto& e : r.episodes) combined = (combined ^ e.trajectory_hash) * 0x100000001b3ULL;
-  std::snprintf(line, sizeof line, "trajectory hash: %016llx\n",
-                static_cast<unsigned long long>(combined));
+  if (r.episodes.size() == 1) {
+    // The episode's own hash: what a graph run of the same seed reports.
+    std::snprintf(line, sizeof line, "trajectory hash: %016llx\n",
+                  static_cast<unsigned long long>(r.episodes.front().trajectory_hash));
+  } else {
+    std::uint64_t combined = 0xcbf29ce484222325ULL;  // FNV-1a over the episodes' hashes
+    for (const auto& e : r.episodes) combined = (combined ^ e.trajectory_hash) * 0x100000001b3ULL;
+    std::snprintf(line, sizeof line, "trajectory hash (combined over episodes): %016llx\n",
+                  static_cast<unsigned long long>(combined));
+  }
   out << line;
   return out.str();
 }
