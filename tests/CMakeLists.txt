@@ -80,6 +80,15 @@ corvus_cli_refusal(launch_pace_without_sim "--pace: .*no_sim.yaml has no sim nod
 corvus_cli_refusal(launch_bad_pace "--pace" launch ${LAUNCH_DATA}/no_sim.yaml --pace 0)
 # ---- end corvus launch
 
+# ---- corvus outage inject: arguments are checked before any DDS entity exists.
+corvus_cli_refusal(outage_unknown_station "outage inject --station boulder: expected one of: canberra, goldstone, madrid, all"
+                   outage inject --station boulder --start 0 --duration 10)
+corvus_cli_refusal(outage_bad_duration "outage inject --duration: expected sim seconds > 0"
+                   outage inject --station madrid --start 0 --duration -5)
+corvus_cli_refusal(outage_no_station "--station is required" outage inject --start 0)
+corvus_cli_refusal(outage_no_reader "0 reader\\(s\\) of /ground/outage matched within 0.2 s, expected 1"
+                   outage inject --station all --start 0 --duration 10 --wait 0.2 --domain-id 186)
+
 # ---- small_body navigation: the EKF tests link the nav logic library.
 if(TARGET ekf_test)
   target_link_libraries(ekf_test PRIVATE corvus_nav)

@@ -1,11 +1,17 @@
-// corvus bench: the headline performance figures, measured in this process.
+// corvus bench: the headline performance figures. Without a subcommand: the in-process
+// environment, measured in this process. `corvus bench dds`: raw Fast DDS ping-pong between two
+// processes; `corvus bench graph`: the node graph against it (nodes/corvus/dds_bench.hpp).
 #include <chrono>
 #include <cstdio>
+#include <map>
 #include <memory>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "nodes/corvus/allocation_counter.hpp"
 #include "nodes/corvus/commands.hpp"
+#include "nodes/corvus/dds_bench.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
 
@@ -18,17 +24,112 @@ struct BenchOptions {
   std::vector<std::string> overrides;
 };
 
+struct DdsBenchOptions {
+  std::vector<std::string> transports = {"loopback_default", "shm_only", "udp_loopback_only"};
+  int round_trips = 2000;
+  int warmup = 200;
+  int domain_id = 160;
+  std::string pong;  // hidden: run as the pong process of this transport choice
+};
+
+const std::map<std::string, dds::Transports>& transport_choices() {
+  static const std::map<std::string, dds::Transports> choices = {
+      {"loopback_default", dds::Transports::loopback_default},
+      {"shm_only", dds::Transports::shm_only},
+      {"udp_loopback_only", dds::Transports::udp_loopback_only}};
+  return choices;
+}
+
+int run_dds_bench(const DdsBenchOptions& o) {
+  if (!o.pong.empty()) return run_pong(transport_choices().at(o.pong), o.domain_id);
+  const int last = o.domain_id + static_cast<int>(o.transports.size()) - 1;
+  if (last > dds::kMaxDomainId) {
+    throw std::runtime_error("--domain-id " + std::to_string(o.domain_id) + ": the " +
+                             std::to_string(o.transports.size()) +
+                             " transport choices need ids up to " + std::to_string(last) +
+                             ", past " + std::to_string(dds::kMaxDomainId));
+  }
+  std::vector<PingPongResult> results;
+  for (std::size_t i = 0; i < o.transports.size(); ++i) {
+    PingPongOptions po;
+    po.transports = transport_choices().at(o.transports[i]);
+    po.domain_id = o.domain_id + static_cast<int>(i);  // one domain per transport choice
+    po.round_trips = o.round_trips;
+    po.warmup = o.warmup;
+    results.push_back(run_ping_pong(po));
+  }
+  print_ping_pong(results, o.round_trips, o.warmup);
+  return 0;
+}
+
 }  // namespace
 
 Command add_bench_command(CLI::App& app) {
   auto opts = std::make_shared<BenchOptions>();
-  CLI::App* cmd = app.add_subcommand("bench", "Measure in-process decision steps per second");
+  CLI::App* cmd = app.add_subcommand(
+      "bench", "Measure in-process decision steps per second; `dds`, `graph`: the node graph");
   cmd->add_option("--episodes", opts->episodes, "Episodes per measurement")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   cmd->add_option("--seed", opts->seed, "First episode seed")->capture_default_str();
   cmd->add_option("--set", opts->overrides, "Override a scenario key: key.path=value")->take_all();
-  return [opts]() {
+  cmd->require_subcommand(0, 1);
+
+  auto dds_opts = std::make_shared<DdsBenchOptions>();
+  CLI::App* dds_cmd = cmd->add_subcommand(
+      "dds", "Raw Fast DDS ping-pong between two processes: one-way latency per transport");
+  dds_cmd->add_option("--transports", dds_opts->transports, "Transport choices to measure")
+      ->check(CLI::IsMember({"loopback_default", "shm_only", "udp_loopback_only"}))
+      ->capture_default_str();
+  dds_cmd->add_option("--round-trips", dds_opts->round_trips, "Timed round trips per transport")
+      ->check(CLI::Range(2000, 10000000))
+      ->capture_default_str();
+  dds_cmd->add_option("--warmup", dds_opts->warmup, "Untimed round trips first")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  dds_cmd
+      ->add_option("--domain-id", dds_opts->domain_id,
+                   "DDS domain of the first transport choice (the next ones take the next ids)")
+      ->check(CLI::Range(0, dds::kMaxDomainId))
+      ->capture_default_str();
+  dds_cmd->add_option("--pong", dds_opts->pong, "Run as the pong process (internal)")
+      ->check(CLI::IsMember({"loopback_default", "shm_only", "udp_loopback_only"}))
+      ->group("");
+
+  auto graph_opts = std::make_shared<GraphBenchOptions>();
+  graph_opts->launch_file = default_launch_file();
+  graph_opts->policy_file = default_policy_file();
+  CLI::App* graph_cmd = cmd->add_subcommand(
+      "graph",
+      "The node graph in one run: ping-pong, lockstep decision step and mission wall time against "
+      "in process, paced /sim/clock jitter");
+  graph_cmd->add_option("--launch", graph_opts->launch_file, "The earth_imaging launch file")
+      ->capture_default_str();
+  graph_cmd->add_option("--policy", graph_opts->policy_file, "Policy of the in-process run")
+      ->capture_default_str();
+  graph_cmd->add_option("--runs", graph_opts->runs, "Lockstep missions through the graph")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  graph_cmd->add_option("--round-trips", graph_opts->round_trips, "Ping-pong round trips")
+      ->check(CLI::Range(2000, 10000000))
+      ->capture_default_str();
+  graph_cmd->add_option("--warmup", graph_opts->warmup, "Untimed ping-pong round trips first")
+      ->check(CLI::Range(0, 1000000))
+      ->capture_default_str();
+  graph_cmd->add_option("--paced-seconds", graph_opts->paced_seconds, "Wall time of each paced run")
+      ->check(CLI::Range(2.0, 3600.0))
+      ->capture_default_str();
+  graph_cmd
+      ->add_option("--domain-id", graph_opts->domain_id,
+                   "First of the six DDS domains used (ping-pong x3, lockstep, paced x2)")
+      ->check(CLI::Range(0, dds::kMaxDomainId - 5))
+      ->capture_default_str();
+  graph_cmd->add_flag("--keep-logs", graph_opts->keep_logs,
+                      "Keep the temporary directory of launch logs and summaries");
+
+  return [opts, dds_cmd, dds_opts, graph_cmd, graph_opts]() {
+    if (dds_cmd->parsed()) return run_dds_bench(*dds_opts);
+    if (graph_cmd->parsed()) return run_graph_bench(*graph_opts);
     const sim::EarthImagingScenario scenario =
         sim::load_earth_imaging_scenario("", opts->overrides);
     policy::EarthImagingEnv env(scenario, shield::Shield::embedded("earth_imaging"),

@@ -15,5 +15,6 @@ Command add_train_command(CLI::App& app);
 Command add_launch_command(CLI::App& app);
 Command add_topic_command(CLI::App& app);
 Command add_bag_command(CLI::App& app);
+Command add_outage_command(CLI::App& app);
 
 }  // namespace corvus::cli

@@ -5,12 +5,14 @@
 #include <charconv>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <sstream>
 #include <system_error>
 #include <utility>
 
 #include <fastdds/rtps/common/Locator.h>
 #include <fastdds/rtps/participant/ParticipantDiscoveryInfo.h>
+#include <fastdds/rtps/transport/TransportInterface.h>
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 #include <fastrtps/utils/IPLocator.h>
@@ -268,7 +270,66 @@ const LoadedProfile& load_profile(const std::string& explicit_path) {
   return *loaded;
 }
 
+// The profile's QoS with the transports of `choice` (loopback_default: unchanged). shm_only moves
+// discovery onto shared memory too: its metatraffic unicast locator and initial peer are SHM
+// unicast locators of this host (as the SHM transport itself makes them, port 0 so Fast DDS fills
+// in the domain's ports), reaching as many participant ids as the UDPv4 transport did.
+fdds::DomainParticipantQos with_transports(const fdds::DomainParticipantQos& profile,
+                                           Transports choice) {
+  if (choice == Transports::loopback_default) return profile;
+  using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
+  using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
+  fdds::DomainParticipantQos qos = profile;
+  std::shared_ptr<SharedMemTransportDescriptor> shm;
+  std::shared_ptr<UDPv4TransportDescriptor> udp;
+  for (const auto& t : profile.transport().user_transports) {
+    if (const auto* s = dynamic_cast<const SharedMemTransportDescriptor*>(t.get())) {
+      shm = std::make_shared<SharedMemTransportDescriptor>(*s);
+    } else if (const auto* u = dynamic_cast<const UDPv4TransportDescriptor*>(t.get())) {
+      udp = std::make_shared<UDPv4TransportDescriptor>(*u);
+    }
+  }
+  if (!shm || !udp) {
+    throw DdsError("embedded DDS profile: expected one SHM and one UDPv4 transport for " +
+                   std::string(transports_name(choice)));
+  }
+  auto& transports = qos.transport().user_transports;
+  transports.clear();
+  if (choice == Transports::udp_loopback_only) {
+    transports.push_back(udp);
+    return qos;
+  }
+  shm->maxInitialPeersRange = udp->maxInitialPeersRange;
+  transports.push_back(shm);
+  frtps::LocatorList_t own;
+  const std::unique_ptr<eprosima::fastdds::rtps::TransportInterface> transport(
+      shm->create_transport());
+  if (!transport || !transport->getDefaultMetatrafficUnicastLocators(own, 0) || own.empty()) {
+    throw DdsError("shared-memory transport gave no unicast locator");
+  }
+  auto& builtin = qos.wire_protocol().builtin;
+  builtin.metatrafficUnicastLocatorList.clear();
+  builtin.initialPeersList.clear();
+  for (const Locator_t& l : own) {
+    builtin.metatrafficUnicastLocatorList.push_back(l);
+    builtin.initialPeersList.push_back(l);
+  }
+  return qos;
+}
+
 }  // namespace
+
+std::string_view transports_name(Transports transports) {
+  switch (transports) {
+    case Transports::loopback_default:
+      return "loopback_default";
+    case Transports::shm_only:
+      return "shm_only";
+    case Transports::udp_loopback_only:
+      return "udp_loopback_only";
+  }
+  return "unknown";
+}
 
 // ---- participant -------------------------------------------------------------------------------
 
@@ -315,7 +376,19 @@ ParticipantCore::ParticipantCore(ParticipantOptions options)
                    "' a discovery-server client; unset it or choose a multi-host profile with "
                    "CORVUS_DDS_PROFILE");
   }
-  fdds::DomainParticipantQos qos = profile.qos;
+  if (!profile.embedded && options_.transports != Transports::loopback_default) {
+    throw DdsError("participant '" + options_.name + "': transports " +
+                   std::string(transports_name(options_.transports)) +
+                   " apply to the embedded profile only, not to " + profile.source);
+  }
+  fdds::DomainParticipantQos qos = with_transports(profile.qos, options_.transports);
+  if (options_.transports != Transports::loopback_default) {
+    if (auto v = confinement_violation(qos)) {
+      throw DdsError("participant '" + options_.name + "': transports " +
+                     std::string(transports_name(options_.transports)) +
+                     " are not confined to loopback: " + *v);
+    }
+  }
   qos.name(options_.name);
 
   factory_ = fdds::DomainParticipantFactory::get_shared_instance();

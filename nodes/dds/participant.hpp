@@ -67,10 +67,24 @@ struct DiscoveredParticipant {
   std::vector<LocatorInfo> default_multicast;
 };
 
+/// The transports of a participant made from the embedded profile (benchmarks compare them). Every
+/// choice is confined to this host: nothing is sent beyond 127.0.0.1 and shared memory.
+enum class Transports : std::uint8_t {
+  loopback_default,   ///< the profile as written: SHM + UDPv4 on 127.0.0.1 (discovery on UDPv4)
+  shm_only,           ///< shared memory only, discovery included (SHM unicast locators and peers)
+  udp_loopback_only,  ///< UDPv4 on 127.0.0.1 only
+};
+
+/// "loopback_default", "shm_only", "udp_loopback_only".
+std::string_view transports_name(Transports transports);
+
 struct ParticipantOptions {
   std::string name = "corvus";   ///< node name: participant name, heartbeat source
   std::optional<int> domain_id;  ///< else CORVUS_DOMAIN_ID, else 0
   std::string profile_path;      ///< else CORVUS_DDS_PROFILE, else the embedded profile
+  /// Applied to the embedded profile's QoS (and checked for confinement again); a profile file
+  /// takes only loopback_default.
+  Transports transports = Transports::loopback_default;
   /// Called on a Fast DDS thread for each discovery event of another participant.
   std::function<void(const DiscoveredParticipant&)> on_participant;
 };

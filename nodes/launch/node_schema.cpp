@@ -69,12 +69,14 @@ std::vector<NodeKind> build_table() {
       }});
   kinds.push_back(NodeKind{.name = "nav",
                            .executable = "corvus-nav",
-                           .help = "navigation: estimator or truth pass-through",
+                           .help = "navigation: EKF (small_body) or declared truth pass-through",
                            .parameters = {scenario_param(),
                                           {.name = "mode",
                                            .type = T::kChoice,
                                            .default_value = "truth",
-                                           .choices = {"truth", "estimator"}}}});
+                                           .choices = {"truth", "ekf"},
+                                           .help = "truth: publish what the sim knows, declared "
+                                                   "as such; ekf: Algorithm 1 of 001"}}});
   kinds.push_back(NodeKind{
       .name = "policy",
       .executable = "corvus-policy",
@@ -204,7 +206,8 @@ ParameterSet::Value read_value(const Section& s, const ParamSpec& p,
       for (const Section& o : s.sections(key)) {
         Outage outage;
         outage.station = o.string("station");
-        if (outage.station.empty()) o.fail("station", "expected a station name");
+        if (!is_ground_station(outage.station))
+          o.fail("station", "'" + outage.station + "' is not one of: " + ground_station_names());
         outage.start_s = o.number("start_s", 0.0, 1e12);
         outage.duration_s = o.positive("duration_s");
         o.finish();
@@ -447,6 +450,23 @@ NodeArguments parse_node_arguments(std::string_view kind_name,
   const config::Document doc = config::Document::parse(emitter.c_str(), who + " --param");
   const Section section(doc, doc.root(), "");
   out.parameters = validate_parameters(*kind, section, nullptr, std::filesystem::current_path());
+  return out;
+}
+
+namespace {
+const std::vector<std::string_view> kGroundStations = {"canberra", "goldstone", "madrid", "all"};
+}  // namespace
+
+bool is_ground_station(std::string_view name) {
+  for (const std::string_view s : kGroundStations)
+    if (s == name) return true;
+  return false;
+}
+
+std::string ground_station_names() {
+  std::string out;
+  for (const std::string_view s : kGroundStations)
+    out += (out.empty() ? "" : ", ") + std::string(s);
   return out;
 }
 

@@ -132,4 +132,9 @@ NodeArguments parse_node_arguments(std::string_view kind, const std::vector<std:
 /// The largest DDS domain id whose RTPS ports fit in 16 bits (as corvus::dds::kMaxDomainId).
 inline constexpr int kMaxDomainId = 232;
 
+/// Ground stations an outage may name (the DSN complexes of 001 Sec. II.G), or "all".
+bool is_ground_station(std::string_view name);
+/// "canberra, goldstone, madrid, all", for error messages.
+std::string ground_station_names();
+
 }  // namespace corvus::launch

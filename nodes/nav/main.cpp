@@ -22,9 +22,11 @@ using std::chrono::steady_clock;
 int run_nav(const launch::NodeArguments& args, graph::NodeLog& log) {
   const launch::ParameterSet& p = args.parameters;
   graph::require_earth_imaging(p, "corvus-nav");
+  // earth_imaging's observation needs no estimator (000 Sec. V feeds the agent the simulator's
+  // states); the EKF (nodes/nav/ekf.hpp) is small_body's.
   if (p.text("mode") != "truth")
-    throw config::ConfigError(
-        "corvus-nav --param: mode: 'estimator' is not implemented for earth_imaging (use truth)");
+    throw config::ConfigError("corvus-nav --param: mode: '" + p.text("mode") +
+                              "' is the small_body estimator; earth_imaging flies truth");
 
   dds::install_shutdown_handlers();
   dds::Participant participant(graph::participant_options(args));

@@ -534,7 +534,7 @@ nodes:
     respawn_max_retries: 3
   ground:
     node: ground
-    parameters: {outages: [{station: Boulder, start_s: 100, duration_s: 600.5}]}
+    parameters: {outages: [{station: madrid, start_s: 100, duration_s: 600.5}]}
     start_delay: 2
   rogue:
     node: process
@@ -581,7 +581,7 @@ TEST_F(LaunchFileTest, ResolvesEveryNodeIntoItsCommandLine) {
   EXPECT_EQ(
       params_of(ground),
       (std::vector<std::string>{"scenario=earth_imaging",
-                                "outages=[{station: Boulder, start_s: 100, duration_s: 600.5}]"}));
+                                "outages=[{station: madrid, start_s: 100, duration_s: 600.5}]"}));
   // Process nodes run their command, with no node arguments; a program with a '/' is relative
   // to the launch file, one without is searched in PATH.
   EXPECT_EQ(d.nodes[3].argv,
@@ -712,11 +712,15 @@ TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
        "nodes.p.parameters.policy: is a directory, not a file: " + dir_.str("policies")},
       {"  p: {node: policy, parameters: {policy: ../policies/p.yaml, deterministic: 3}}\n",
        "nodes.p.parameters.deterministic: expected true or false, got '3'"},
-      {"  g: {node: ground, parameters: {outages: [{station: Boulder, start_s: 0, duration_s: "
+      {"  g: {node: ground, parameters: {outages: [{station: madrid, start_s: 0, duration_s: "
        "0}]}}\n",
        "nodes.g.parameters.outages[0].duration_s: value 0 must be positive"},
-      {"  g: {node: ground, parameters: {outages: [{station: Boulder, start: 0}]}}\n",
+      {"  g: {node: ground, parameters: {outages: [{station: madrid, start: 0}]}}\n",
        "nodes.g.parameters.outages[0].start_s: missing required key"},
+      {"  g: {node: ground, parameters: {outages: [{station: Boulder, start_s: 0, duration_s: "
+       "10}]}}\n",
+       "nodes.g.parameters.outages[0].station: 'Boulder' is not one of: canberra, goldstone, "
+       "madrid, all"},
       {"  e: {node: executive, parameters: {command_deadline_s: soon}}\n",
        "nodes.e.parameters.command_deadline_s: expected a finite number, got 'soon'"},
       {"  r: {node: process}\n", "nodes.r.parameters.command: missing required parameter"},
@@ -730,7 +734,7 @@ TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
        "nodes.9lives: bad node name (expected a letter, then letters, digits, '_' or '-')"},
       {"  r: {node: process, parameters: {command: [sh]}}\n  n: {node: nav, parameters: {mode: "
        "dead-reckoning}}\n",
-       "nodes.n.parameters.mode: 'dead-reckoning' is not one of: truth, estimator"},
+       "nodes.n.parameters.mode: 'dead-reckoning' is not one of: truth, ekf"},
       {"  r: {node: process, parameters: {command: [sh]}}\n",
        "parameters.scenario: unknown key: no node of this launch takes it"},
       {"  - {name: sim, node: sim}\n",
@@ -850,7 +854,7 @@ TEST_F(LaunchFileTest, NodesParseWhatTheLauncherPasses) {
   EXPECT_EQ(policy.parameters.text("policy"), dir_.str("policies/p.yaml"));
   EXPECT_TRUE(policy.parameters.boolean("deterministic"));
   const NodeArguments ground = parse_node_arguments("ground", args_of(d.nodes[2]));
-  EXPECT_EQ(ground.parameters.outages("outages"), (std::vector<Outage>{{"Boulder", 100.0, 600.5}}));
+  EXPECT_EQ(ground.parameters.outages("outages"), (std::vector<Outage>{{"madrid", 100.0, 600.5}}));
 
   const auto error_of = [](std::string_view kind, const std::vector<std::string>& args) {
     try {
