@@ -1,5 +1,8 @@
 // The imaging FSM (000 Fig. 3, eqs 2-4), the mode executive's configuration table and the reward
 // of eqs 5-6, against hand-worked cases.
+#include <algorithm>
+#include <string>
+
 #include <gtest/gtest.h>
 
 #include "nodes/executive/imaging_fsm.hpp"
@@ -77,6 +80,75 @@ TEST(ImagingFsm, FollowingThePreferenceGivesTheHandWorkedPattern) {
     EXPECT_EQ(got, expected[k]) << "step " << k;
     fsm.advance(mode, true, step_s);
   }
+}
+
+// What eqs 5-6 reward over one pass of N in-view steps (perfect pointing, T_A = 2 steps, T_B = 3):
+// f = 1 for an image of the preferred type, 0.1 for any other image, 0 for charge/dump. Worked by
+// hand from eqs 2-4 (a = an off-preference A image, x = charge):
+//   N = 9:  following the FSM, ABAxABAxA, earns 7.0; ABAaBAaBA earns 7 + 2 x 0.1 = 7.2 with
+//           7 of its 9 images matching (0.778);
+//   N = 10: following the FSM, ABAxABAxAB, earns 8.0; ABAaBAxABA earns 8 + 0.1 = 8.1 with 8 of
+//           its 9 images matching (0.889).
+// An exhaustive search over all 3^N schedules confirms that no schedule earns more. So the
+// reward-optimal behaviour itself matches the FSM less on a 9-step pass than on a 10-step one,
+// which is why the FSM-match rate is compared across targets with care
+// (docs/policy_earth_imaging.md).
+struct PassScore {
+  double reward = 0.0;
+  int images = 0;
+  int matched = 0;
+};
+
+PassScore score_pass(const std::string& schedule) {
+  ImagingFsm fsm({360.0, 540.0});
+  fsm.reset(1e6, 1e6);  // long since the last images: the pass opens preferring A
+  PassScore s;
+  for (const char c : schedule) {
+    const auto p = fsm.preferred();
+    const ImagingMode mode = c == 'A' || c == 'a'   ? ImagingMode::image_a
+                             : c == 'B' || c == 'b' ? ImagingMode::image_b
+                                                    : ImagingMode::charge;
+    if (mode != ImagingMode::charge) {
+      ++s.images;
+      const bool match = p.contains(mode);
+      s.matched += match ? 1 : 0;
+      s.reward += match ? 1.0 : 0.1;  // eq. 6
+    }
+    fsm.advance(mode, true, step_s);
+  }
+  return s;
+}
+
+double best_reward_over_all_schedules(int n) {
+  double best = 0.0;
+  std::string schedule(static_cast<std::size_t>(n), 'x');
+  int total = 1;
+  for (int i = 0; i < n; ++i) total *= 3;
+  for (int code = 0; code < total; ++code) {
+    int c = code;
+    for (int i = 0; i < n; ++i, c /= 3) schedule[static_cast<std::size_t>(i)] = "ABx"[c % 3];
+    best = std::max(best, score_pass(schedule).reward);
+  }
+  return best;
+}
+
+TEST(EarthImagingReward, RewardOptimalPassesTakeOffPreferenceImages) {
+  const PassScore fsm9 = score_pass("ABAxABAxA");
+  const PassScore best9 = score_pass("ABAaBAaBA");
+  EXPECT_NEAR(fsm9.reward, 7.0, 1e-12);
+  EXPECT_EQ(fsm9.matched, fsm9.images);
+  EXPECT_NEAR(best9.reward, 7.2, 1e-12);
+  EXPECT_EQ(best9.images, 9);
+  EXPECT_EQ(best9.matched, 7);
+  EXPECT_NEAR(best_reward_over_all_schedules(9), 7.2, 1e-12);
+
+  const PassScore fsm10 = score_pass("ABAxABAxAB");
+  const PassScore best10 = score_pass("ABAaBAxABA");
+  EXPECT_NEAR(fsm10.reward, 8.0, 1e-12);
+  EXPECT_NEAR(best10.reward, 8.1, 1e-12);
+  EXPECT_EQ(best10.images, 9);
+  EXPECT_EQ(best10.matched, 8);
+  EXPECT_NEAR(best_reward_over_all_schedules(10), 8.1, 1e-12);
 }
 
 TEST(ModeExecutive, ModesBecomeTheConfigurationsOfSectionIII) {
