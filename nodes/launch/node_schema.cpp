@@ -2,11 +2,15 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <cctype>
+
 #include <charconv>
 #include <climits>
 #include <cstdlib>
 #include <stdexcept>
 #include <system_error>
+
+#include "sim/small_body/dsn.hpp"
 
 namespace corvus::launch {
 namespace {
@@ -454,20 +458,25 @@ NodeArguments parse_node_arguments(std::string_view kind_name,
 }
 
 namespace {
-const std::vector<std::string_view> kGroundStations = {"canberra", "goldstone", "madrid", "all"};
+// A station of the small_body DSN model (sim/small_body/dsn.hpp) as launch files name it.
+std::string station_key(std::string_view name) {
+  std::string lower(name);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return lower;
+}
 }  // namespace
 
 bool is_ground_station(std::string_view name) {
-  for (const std::string_view s : kGroundStations)
-    if (s == name) return true;
+  if (name == "all") return true;
+  for (const auto& station : sim::small_body::dsn_stations)
+    if (station_key(station.name) == name) return true;
   return false;
 }
 
 std::string ground_station_names() {
   std::string out;
-  for (const std::string_view s : kGroundStations)
-    out += (out.empty() ? "" : ", ") + std::string(s);
-  return out;
+  for (const auto& station : sim::small_body::dsn_stations) out += station_key(station.name) + ", ";
+  return out + "all";
 }
 
 }  // namespace corvus::launch
