@@ -47,7 +47,14 @@ double SmallBodyPower::eclipse_factor(double t_s, const Eigen::Vector3d& sc_posi
 
 double SmallBodyPower::solar_power_w(double t_s, const Eigen::Vector3d& sc_position_hill_m,
                                      const Eigen::Vector3d& panel_normal_hill) const {
-  const Eigen::Vector3d sun_m = sun_position_hill_m(t_s);
+  return solar_power_at_sun_distance_w(orbit_.state(t_s).sun_distance_m, sc_position_hill_m,
+                                       panel_normal_hill);
+}
+
+double SmallBodyPower::solar_power_at_sun_distance_w(
+    double sun_distance_m, const Eigen::Vector3d& sc_position_hill_m,
+    const Eigen::Vector3d& panel_normal_hill) const {
+  const Eigen::Vector3d sun_m = -sun_distance_m * Eigen::Vector3d::UnitX();  // −d ô1
   const Eigen::Vector3d sc_to_sun = sun_m - sc_position_hill_m;
   const double shadow = sim::eclipse_factor(sc_position_hill_m, sun_m, parameters_.body_radius_m);
   // sim/power.hpp's panel model, evaluated with both vectors in O.
@@ -63,9 +70,18 @@ double SmallBodyPower::load_power_w(const PowerLoads& loads) const {
 
 double SmallBodyPower::step(double t_s, double dt_s, const Eigen::Vector3d& sc_position_hill_m,
                             const Eigen::Vector3d& panel_normal_hill, const PowerLoads& loads) {
+  return step_at_sun_distance(orbit_.state(t_s).sun_distance_m, dt_s, sc_position_hill_m,
+                              panel_normal_hill, loads);
+}
+
+double SmallBodyPower::step_at_sun_distance(double sun_distance_m, double dt_s,
+                                            const Eigen::Vector3d& sc_position_hill_m,
+                                            const Eigen::Vector3d& panel_normal_hill,
+                                            const PowerLoads& loads) {
   check(dt_s >= 0.0, "dt must be >= 0");
   check(loads.wheels_w >= 0.0, "wheel power must be >= 0");
-  const double generated_w = solar_power_w(t_s, sc_position_hill_m, panel_normal_hill);
+  const double generated_w =
+      solar_power_at_sun_distance_w(sun_distance_m, sc_position_hill_m, panel_normal_hill);
   const double consumed_w = load_power_w(loads);
   generated_wh_ += generated_w * dt_s / kSecondsPerHour;
   consumed_wh_ += consumed_w * dt_s / kSecondsPerHour;

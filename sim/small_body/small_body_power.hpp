@@ -73,6 +73,11 @@ class SmallBodyPower {
   /// power applied, W. Throws std::invalid_argument for a negative dt or wheel power.
   double step(double t_s, double dt_s, const Eigen::Vector3d& sc_position_hill_m,
               const Eigen::Vector3d& panel_normal_hill, const PowerLoads& loads);
+  /// The same step for a caller that already has the asteroid's sun distance d at t
+  /// (AsteroidOrbitState::sun_distance_m), so the orbit is not evaluated again.
+  double step_at_sun_distance(double sun_distance_m, double dt_s,
+                              const Eigen::Vector3d& sc_position_hill_m,
+                              const Eigen::Vector3d& panel_normal_hill, const PowerLoads& loads);
 
   const Battery& battery() const { return battery_; }
   /// z of eq. 19 (normalised charge) and its failure z == 0.
@@ -86,6 +91,10 @@ class SmallBodyPower {
   void reset(double charge_wh);
 
  private:
+  double solar_power_at_sun_distance_w(double sun_distance_m,
+                                       const Eigen::Vector3d& sc_position_hill_m,
+                                       const Eigen::Vector3d& panel_normal_hill) const;
+
   AsteroidOrbit orbit_;
   SmallBodyPowerParameters parameters_;
   Battery battery_;
