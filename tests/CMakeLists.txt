@@ -10,8 +10,9 @@ foreach(src IN LISTS CORVUS_UNIT_TESTS)
   if(name MATCHES "^(dds|graph|topic|bag|launch)_")
     target_link_libraries(${name} PRIVATE corvus_dds)
   endif()
-  # Tests of the inspection and recording tools (corvus topic, corvus bag).
-  if(name MATCHES "^(topic|bag)_")
+  # Tests of the inspection and recording tools (corvus topic, corvus bag; graph_tools_ runs them
+  # against the node graph).
+  if(name MATCHES "^(topic|bag|graph_tools)_")
     target_link_libraries(${name} PRIVATE corvus_tools)
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
@@ -47,6 +48,16 @@ corvus_cli_refusal(bad_safety_spec "bad_spec.yaml: "
 corvus_cli_refusal(record_score_needs_file "--record-score: needs --policy to be a policy file" eval --episodes 1 --record-score)
 corvus_cli_refusal(json_unwritable "/nonexistent/dir/out.json: cannot open for writing"
                    eval --episodes 1 --json /nonexistent/dir/out.json)
+# small_body: the scenario's keys and the environment's `mdp` section are checked alike.
+corvus_cli_refusal(small_body_unknown_set_key "--set unknown.key=1: unknown key 'unknown' in small_body.yaml"
+                   eval --scenario small_body --episodes 1 --set unknown.key=1)
+corvus_cli_refusal(small_body_unknown_mdp_key "--set mdp.bonus=1: unknown key 'mdp.bonus' in small_body mdp"
+                   eval --scenario small_body --episodes 1 --set mdp.bonus=1)
+corvus_cli_refusal(small_body_bad_observation "mdp.observation: 'psychic' is not one of: truth, noisy, ekf_estimate, ekf"
+                   eval --scenario small_body --episodes 1 --set mdp.observation=psychic)
+corvus_cli_refusal(small_body_policy_mismatch "earth_imaging.yaml: scenario: expected 'small_body', the file has 'earth_imaging'"
+                   eval --scenario small_body --episodes 1
+                   --policy ${CMAKE_SOURCE_DIR}/policy/trained/earth_imaging.yaml)
 
 # ---- corvus launch: the supervisor's unit tests link its library; a bad launch file is refused
 # with one line naming the file and the key, before anything starts.

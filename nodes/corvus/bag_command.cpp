@@ -21,6 +21,7 @@ struct BagOptions {
   std::string output;
   std::vector<std::string> topics;
   bool all = false;
+  bool subscribe_now = false;
   std::string bag;
   double rate = 1.0;
   double wait_for_readers = 1.0;
@@ -44,6 +45,9 @@ Command add_bag_command(CLI::App& app) {
   record->add_option("-o,--output", opts->output,
                      "Bag directory to create (default corvus_bag_YYYY_MM_DD-HH_MM_SS)");
   record->add_flag("-a,--all", opts->all, "Record every corvus topic that has a publisher");
+  record->add_flag("--subscribe-now", opts->subscribe_now,
+                   "Subscribe at once with the QoS table's profiles, without waiting for "
+                   "publishers (what corvus launch --record uses)");
   record->add_option("topics", opts->topics, "Topics to record, e.g. /sim/clock /fsw/config");
 
   CLI::App* info = bag->add_subcommand("info", "Describe a bag (also one whose recorder died)");
@@ -73,6 +77,7 @@ Command add_bag_command(CLI::App& app) {
         ro.output = o.output;
         ro.topics = o.topics;
         ro.all = o.all;
+        ro.subscribe_now = o.subscribe_now;
         ro.log = &std::cerr;
         const tools::BagSummary bag = tools::record_bag(ro, stop);
         std::printf("recorded %llu messages on %zu topics to %s\n",

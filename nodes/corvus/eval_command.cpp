@@ -1,4 +1,5 @@
-// corvus eval: fly a policy over N seeded episodes in process and report the metrics.
+// corvus eval: fly a policy over N seeded episodes in process and report the metrics
+// (earth_imaging: seed paper 000; small_body: Tables 7-8 of seed paper 001).
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -8,6 +9,7 @@
 #include "nodes/corvus/output_file.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
 #include "policy/eval/network_policy.hpp"
+#include "policy/eval/small_body_eval.hpp"
 #include "policy/policy_file.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
@@ -28,6 +30,42 @@ struct EvalOptions {
   bool record_score = false;
 };
 
+/// Stores the mean return as the policy file's evaluation score (--record-score).
+void store_evaluation_score(const std::string& path, const std::vector<double>& returns) {
+  policy::PolicyFile file = policy::load_policy_file(path);
+  file.evaluation_score = policy::aggregate(returns).mean;
+  policy::save_policy_file(file, path);
+  std::printf("recorded evaluation score %.6g in %s\n", file.evaluation_score, path.c_str());
+}
+
+/// `corvus eval --scenario small_body`: Tables 7 and 8 of seed paper 001.
+int run_small_body_eval(const EvalOptions& opts, bool policy_file) {
+  const policy::SmallBodySetup setup =
+      policy::load_small_body_setup(opts.scenario_file, opts.overrides);
+  shield::Shield safety = opts.safety_spec.empty() ? shield::Shield::embedded("small_body")
+                                                   : shield::Shield::from_file(opts.safety_spec);
+  policy::SmallBodyEnv env(setup, std::move(safety),
+                           policy::SmallBodyEnvOptions{opts.shield == "on"});
+  std::unique_ptr<policy::SmallBodyPolicy> pi =
+      opts.policy == "random"     ? policy::make_small_body_random_policy()
+      : opts.policy == "baseline" ? policy::make_small_body_baseline_policy()
+                                  : policy::make_small_body_network_policy(opts.policy, env);
+  policy::SmallBodyEvalResult result =
+      policy::evaluate_small_body(env, *pi, opts.episodes, opts.seed);
+  result.shield_enabled = opts.shield == "on";
+  std::fputs(policy::format_small_body_summary(result).c_str(), stdout);
+  if (!opts.json.empty()) {
+    write_file_atomically(opts.json, policy::small_body_eval_json(result));
+    std::printf("wrote %s\n", opts.json.c_str());
+  }
+  if (opts.record_score && policy_file) {
+    std::vector<double> returns;
+    for (const auto& e : result.episodes) returns.push_back(e.episode_return);
+    store_evaluation_score(opts.policy, returns);
+  }
+  return 0;
+}
+
 }  // namespace
 
 Command add_eval_command(CLI::App& app) {
@@ -36,7 +74,7 @@ Command add_eval_command(CLI::App& app) {
   // A repeated option takes its last value, so scripts/run's defaults can be overridden.
   cmd->option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   cmd->add_option("--scenario", opts->scenario, "Scenario name")
-      ->check(CLI::IsMember({"earth_imaging"}))
+      ->check(CLI::IsMember({"earth_imaging", "small_body"}))
       ->capture_default_str();
   cmd->add_option("--scenario-file", opts->scenario_file,
                   "Scenario YAML replacing the built-in defaults")
@@ -63,6 +101,7 @@ Command add_eval_command(CLI::App& app) {
     const bool policy_file = opts->policy != "random" && opts->policy != "baseline";
     if (opts->record_score && !policy_file)
       throw config::ConfigError("--record-score: needs --policy to be a policy file");
+    if (opts->scenario == "small_body") return run_small_body_eval(*opts, policy_file);
     const sim::EarthImagingScenario scenario =
         sim::load_earth_imaging_scenario(opts->scenario_file, opts->overrides);
     shield::Shield safety = opts->safety_spec.empty()
@@ -85,11 +124,7 @@ Command add_eval_command(CLI::App& app) {
     if (opts->record_score) {
       std::vector<double> returns;
       for (const auto& e : result.episodes) returns.push_back(e.episode_return);
-      policy::PolicyFile file = policy::load_policy_file(opts->policy);
-      file.evaluation_score = policy::aggregate(returns).mean;
-      policy::save_policy_file(file, opts->policy);
-      std::printf("recorded evaluation score %.6g in %s\n", file.evaluation_score,
-                  opts->policy.c_str());
+      store_evaluation_score(opts->policy, returns);
     }
     return 0;
   };

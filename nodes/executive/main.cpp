@@ -27,6 +27,8 @@ using std::chrono::steady_clock;
 
 int run_executive(const launch::NodeArguments& args, graph::NodeLog& log) {
   const launch::ParameterSet& p = args.parameters;
+  // Readers beyond the graph's own to wait for (the recorder of `corvus launch --record`).
+  const int observers = static_cast<int>(p.unsigned_integer("observers"));
   graph::require_earth_imaging(p, "corvus-executive");
   const std::optional<executive::ImagingMode> safe_mode =
       policy::earth_imaging_mode_by_name(p.text("safe_mode"));
@@ -34,7 +36,7 @@ int run_executive(const launch::NodeArguments& args, graph::NodeLog& log) {
     throw config::ConfigError("corvus-executive --param: safe_mode: '" + p.text("safe_mode") +
                               "' is not one of: image_a, image_b, charge, momentum_dump");
   const double deadline_s = p.number("command_deadline_s");
-  const auto command_deadline = graph::seconds(deadline_s);
+  auto command_deadline = graph::seconds(deadline_s);
 
   const sim::EarthImagingScenario scenario = graph::load_scenario(p);
   executive::EarthImagingExecutive exec(
@@ -47,7 +49,8 @@ int run_executive(const launch::NodeArguments& args, graph::NodeLog& log) {
   dds::Writer config_w(participant, dds::topics::fsw_config);
   // Downstream first: upstream readers are created once /fsw/config reaches the sim, so the sim
   // (which waits for them) never publishes step 0 into a half-connected chain.
-  if (!graph::wait_for_readers(config_w, 1, log)) return dds::shutdown_requested() ? 0 : 1;
+  if (!graph::wait_for_readers(config_w, 1 + observers, log))
+    return dds::shutdown_requested() ? 0 : 1;
   graph::Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, graph::waking<msg::Clock>(wake));
   dds::Reader science_r(participant, dds::topics::sim_science, graph::waking<msg::Science>(wake));
@@ -75,6 +78,14 @@ int run_executive(const launch::NodeArguments& args, graph::NodeLog& log) {
     wake.wait(std::chrono::milliseconds(20));
     const auto on_clock = [&](const msg::Clock& c) {
       if (!seed) seed = c.episode_seed();
+      // Paced, a configuration matters only if it reaches the sim within its step: the deadline
+      // is at most half the step's wall time (else, with a deadline longer than a step, every new
+      // step's science would restart the wait and safe mode would never come).
+      if (c.time_mode() == msg::TIME_MODE_PACED && c.pace_rate() > 0.0) {
+        const double half_step_s =
+            0.5 * static_cast<double>(c.step_duration_ns()) * 1e-9 / c.pace_rate();
+        if (half_step_s < deadline_s) command_deadline = graph::seconds(half_step_s);
+      }
     };
     if (graph::take_clocks(clock_r, clock, gate, log, on_clock)) done = true;
     if (done) break;
@@ -110,7 +121,8 @@ int run_executive(const launch::NodeArguments& args, graph::NodeLog& log) {
     heartbeat.set_step(k, science.msg.header().sim_time_ns());
     if (!have_command && !in_safe_mode) {
       log.info("no /shield/command for step " + std::to_string(k) + " within " +
-               std::to_string(deadline_s) + " s: safe mode (" + p.text("safe_mode") + ")");
+               std::to_string(std::chrono::duration<double>(command_deadline).count()) +
+               " s: safe mode (" + p.text("safe_mode") + ")");
       heartbeat.set_state(msg::NODE_SAFE_MODE, "no command");
       in_safe_mode = true;
     } else if (have_command && in_safe_mode) {

@@ -26,14 +26,15 @@ MissionGraphStats::MissionGraphStats(double paced_rate, int steps, std::size_t c
     : rate_(paced_rate) {
   latency_s_.reserve(static_cast<std::size_t>(std::max(steps, 0)));
   clock_lateness_s_.reserve(clock_events);
-  gaps_.reserve(16);
+  safe_mode_.reserve(16);
+  missing_.reserve(16);
 }
 
-void MissionGraphStats::add_gap_step(std::int64_t k) {
-  if (!gaps_.empty() && gaps_.back().second + 1 == k) {
-    gaps_.back().second = k;
+void MissionGraphStats::add_step(Intervals& runs, std::int64_t k) {
+  if (!runs.empty() && runs.back().second + 1 == k) {
+    runs.back().second = k;
   } else {
-    gaps_.emplace_back(k, k);
+    runs.emplace_back(k, k);
   }
 }
 
@@ -41,13 +42,13 @@ void MissionGraphStats::config_received(std::int64_t k, double latency_s, bool s
   latency_s_.push_back(latency_s);
   if (safe_mode) {
     ++safe_mode_steps_;
-    add_gap_step(k);
+    add_step(safe_mode_, k);
   }
 }
 
 void MissionGraphStats::config_missing(std::int64_t k) {
   ++configs_missing_;
-  add_gap_step(k);
+  add_step(missing_, k);
 }
 
 void MissionGraphStats::clock_published(double lateness_s) {
@@ -69,9 +70,13 @@ std::string MissionGraphStats::json() const {
   j["configs_missing"] = configs_missing_;
   j["configs_late"] = configs_late_;
   j["safe_mode_steps"] = safe_mode_steps_;
-  nlohmann::ordered_json gaps = nlohmann::ordered_json::array();
-  for (const auto& [first, last] : gaps_) gaps.push_back({first, last});
-  j["safe_mode_intervals"] = gaps;
+  const auto runs = [](const Intervals& v) {
+    nlohmann::ordered_json a = nlohmann::ordered_json::array();
+    for (const auto& [first, last] : v) a.push_back({first, last});
+    return a;
+  };
+  j["safe_mode_intervals"] = runs(safe_mode_);
+  j["missing_config_intervals"] = runs(missing_);
   j["step_latency_ms"] = ms(percentiles(latency_s_));
   if (rate_ > 0.0) j["clock_lateness_ms"] = ms(percentiles(clock_lateness_s_));
   return j.dump();

@@ -41,14 +41,17 @@ class MissionGraphStats {
   int configs_missing() const { return configs_missing_; }
   int configs_late() const { return configs_late_; }
   int safe_mode_steps() const { return safe_mode_steps_; }
-  /// Runs of consecutive steps flown on the safe mode or without a configuration, [first, last].
-  const std::vector<std::pair<std::int64_t, std::int64_t>>& gaps() const { return gaps_; }
+  using Intervals = std::vector<std::pair<std::int64_t, std::int64_t>>;
+  /// Runs of consecutive steps flown on the executive's safe mode, [first, last].
+  const Intervals& safe_mode_intervals() const { return safe_mode_; }
+  /// Runs of consecutive steps flown without their configuration (the last one held).
+  const Intervals& missing_config_intervals() const { return missing_; }
 
   /// The summary's "graph" object, as JSON text.
   std::string json() const;
 
  private:
-  void add_gap_step(std::int64_t k);
+  static void add_step(Intervals& runs, std::int64_t k);
 
   double rate_ = 0.0;
   int steps_ = 0;
@@ -58,7 +61,8 @@ class MissionGraphStats {
   int safe_mode_steps_ = 0;
   std::vector<double> latency_s_;
   std::vector<double> clock_lateness_s_;
-  std::vector<std::pair<std::int64_t, std::int64_t>> gaps_;
+  Intervals safe_mode_;
+  Intervals missing_;
 };
 
 /// `summary_json` (the JSON of `corvus eval`) with `stats` added as its top-level "graph" object.

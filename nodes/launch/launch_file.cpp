@@ -260,6 +260,7 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
                 "bag",
                 "record",
                 "-a",
+                "--subscribe-now",
                 "-o",
                 absolute_normal(options.record_dir, fs::current_path()).string()};
     out.nodes.push_back(std::move(rec));
@@ -296,6 +297,9 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
     if (!node.has("parameters")) node_yaml["parameters"] = YAML::Node(YAML::NodeType::Map);
     Section params = node.section("parameters");
     YAML::Node params_yaml = node_yaml["parameters"];
+    // The recorder of --record is one more reader of every topic: the nodes wait for it too.
+    if (!options.record_dir.empty() && e.kind->find("observers") != nullptr)
+      params_yaml["observers"] = "1";
     if (e.kind->name == "sim") {
       if (!summary_abs.empty()) params_yaml["summary"] = summary_abs;
       if (options.pace) {

@@ -200,6 +200,8 @@ std::string mission_summary_text(const std::string& summary_json, const std::str
         << g.value("safe_mode_steps", 0);
     if (g.contains("safe_mode_intervals") && !g["safe_mode_intervals"].empty())
       out << " (steps " << g["safe_mode_intervals"].dump() << ")";
+    if (g.contains("missing_config_intervals") && !g["missing_config_intervals"].empty())
+      out << "; configuration held on steps " << g["missing_config_intervals"].dump();
     out << "\n";
   }
   return out.str();

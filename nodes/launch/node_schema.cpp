@@ -28,6 +28,14 @@ ParamSpec scenario_param() {
                    .help = "scenario flown by the graph"};
 }
 
+// Readers beyond the graph's own that a node's writers wait for before the mission starts.
+ParamSpec observers_param() {
+  return ParamSpec{.name = "observers",
+                   .type = ParamType::kUnsigned,
+                   .default_value = "0",
+                   .help = "extra readers of each topic to wait for (the recorder of --record)"};
+}
+
 // Every node that reads the scenario takes the same overrides, so a launch-wide
 // `parameters: {set: [...]}` reaches them all and they fly one scenario.
 ParamSpec scenario_set_param() {
@@ -64,6 +72,7 @@ std::vector<NodeKind> build_table() {
            .type = T::kOutputFile,
            .help = "mission summary JSON written at the end (set by --summary)"},
           scenario_set_param(),
+          observers_param(),
           {.name = "clock_hz",
            .type = T::kPositive,
            .default_value = "10",
@@ -75,6 +84,7 @@ std::vector<NodeKind> build_table() {
                            .executable = "corvus-nav",
                            .help = "navigation: EKF (small_body) or declared truth pass-through",
                            .parameters = {scenario_param(),
+                                          observers_param(),
                                           {.name = "mode",
                                            .type = T::kChoice,
                                            .default_value = "truth",
@@ -88,6 +98,7 @@ std::vector<NodeKind> build_table() {
       .parameters = {
           scenario_param(),
           scenario_set_param(),
+          observers_param(),
           {.name = "policy", .type = T::kInputFile, .required = true, .help = "policy file"},
           {.name = "deterministic", .type = T::kBoolean, .default_value = "true"}}});
   kinds.push_back(NodeKind{
@@ -96,6 +107,7 @@ std::vector<NodeKind> build_table() {
       .help = "safety-spec shield",
       .parameters = {
           scenario_param(),
+          observers_param(),
           {.name = "spec", .type = T::kInputFile, .help = "safety spec replacing the built-in one"},
           {.name = "enabled", .type = T::kBoolean, .default_value = "true"}}});
   kinds.push_back(
@@ -104,6 +116,7 @@ std::vector<NodeKind> build_table() {
                .help = "mode executive",
                .parameters = {scenario_param(),
                               scenario_set_param(),
+                              observers_param(),
                               {.name = "safe_mode",
                                .type = T::kString,
                                .default_value = "charge",

@@ -216,7 +216,11 @@ void Supervisor::on_exit(std::size_t index, ExitStatus status, Clock::time_point
     return;
   }
 
-  if (status.signal != 0) clean_shared_memory(node.spec.name + " was " + status.describe());
+  // A killed node's shared-memory files are removed at the end of the launch, not now: a
+  // respawned node takes the same participant id and so the same port, and its peers would go on
+  // writing into the unlinked segment of the dead one (the respawn would never hear them).
+  if (status.signal != 0 && killed_while_running_.empty())
+    killed_while_running_ = node.spec.name + " was " + status.describe();
   if (status.success()) {
     node.state = State::kDone;
     say(node.spec.name + " finished (exit 0)");
@@ -472,7 +476,11 @@ LaunchOutcome Supervisor::run() {
 
 LaunchOutcome Supervisor::finish() {
   const double end = seconds(Clock::now());
-  if (killed_while_stopping_) clean_shared_memory("the stop");
+  if (!killed_while_running_.empty()) {
+    clean_shared_memory(killed_while_running_);
+  } else if (killed_while_stopping_) {
+    clean_shared_memory("the stop");
+  }
   LaunchOutcome out;
   out.wall_time_s = end;
   out.interrupted_by = interrupted_by_;

@@ -8,8 +8,9 @@
 //     becomes readable (its bytes are signal numbers, see SignalPipe): SIGINT to every group,
 //     SIGTERM after `sigint_grace_s`, SIGKILL after another `sigterm_grace_s`; a further stop
 //     request skips to the next step. Every child is reaped;
-//   - when a node dies by a signal, removes the Fast DDS shared-memory files it left (only stale
-//     ones, and only files of the launch's domain or created since the launch started).
+//   - when a node died by a signal, removes the Fast DDS shared-memory files it left at the end of
+//     the launch (only stale ones, and only files of the launch's domain or created since the
+//     launch started); not at once, since a respawn reuses the dead node's port.
 // Its own messages go to stderr prefixed "[corvus launch] ".
 //
 // Outcome: 0 only if the node whose `on_exit: shutdown` ended the run exited 0 (with no such
@@ -147,6 +148,7 @@ class Supervisor {
   std::optional<Clock::time_point> drain_deadline_;
   bool stop_fd_open_ = true;
   bool killed_while_stopping_ = false;
+  std::string killed_while_running_;  ///< the first node killed during the run, for the clean-up
   int interrupted_by_ = 0;
   std::string start_failure_;
   std::optional<std::size_t> trigger_;  // the on_exit: shutdown node that ended the run

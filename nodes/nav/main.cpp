@@ -21,6 +21,8 @@ using std::chrono::steady_clock;
 
 int run_nav(const launch::NodeArguments& args, graph::NodeLog& log) {
   const launch::ParameterSet& p = args.parameters;
+  // Readers beyond the graph's own to wait for (the recorder of `corvus launch --record`).
+  const int observers = static_cast<int>(p.unsigned_integer("observers"));
   graph::require_earth_imaging(p, "corvus-nav");
   // earth_imaging's observation needs no estimator (000 Sec. V feeds the agent the simulator's
   // states); the EKF (nodes/nav/ekf.hpp) is small_body's.
@@ -34,7 +36,8 @@ int run_nav(const launch::NodeArguments& args, graph::NodeLog& log) {
   heartbeat.set_state(msg::NODE_STARTING, "waiting for policy and shield");
   dds::Writer estimate_w(participant, dds::topics::nav_estimate);
   // The policy and the shield read the estimate; both must be there before the sim starts.
-  if (!graph::wait_for_readers(estimate_w, 2, log)) return dds::shutdown_requested() ? 0 : 1;
+  if (!graph::wait_for_readers(estimate_w, 2 + observers, log))
+    return dds::shutdown_requested() ? 0 : 1;
   graph::Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, graph::waking<msg::Clock>(wake));
   dds::Reader meas_r(participant, dds::topics::sim_measurement,

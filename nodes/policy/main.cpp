@@ -32,6 +32,8 @@ constexpr std::uint64_t kSampleStreamSalt = 0x706f6c696379ULL;
 
 int run_policy(const launch::NodeArguments& args, graph::NodeLog& log) {
   const launch::ParameterSet& p = args.parameters;
+  // Readers beyond the graph's own to wait for (the recorder of `corvus launch --record`).
+  const int observers = static_cast<int>(p.unsigned_integer("observers"));
   graph::require_earth_imaging(p, "corvus-policy");
   const std::string path = p.text("policy");
   const bool deterministic = p.boolean("deterministic");
@@ -52,7 +54,8 @@ int run_policy(const launch::NodeArguments& args, graph::NodeLog& log) {
   dds::HeartbeatPublisher heartbeat(participant);
   heartbeat.set_state(msg::NODE_STARTING, "waiting for the shield");
   dds::Writer request_w(participant, dds::topics::policy_request);
-  if (!graph::wait_for_readers(request_w, 1, log)) return dds::shutdown_requested() ? 0 : 1;
+  if (!graph::wait_for_readers(request_w, 1 + observers, log))
+    return dds::shutdown_requested() ? 0 : 1;
   graph::Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, graph::waking<msg::Clock>(wake));
   dds::Reader estimate_r(participant, dds::topics::nav_estimate,

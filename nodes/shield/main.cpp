@@ -25,6 +25,8 @@ using std::chrono::steady_clock;
 
 int run_shield(const launch::NodeArguments& args, graph::NodeLog& log) {
   const launch::ParameterSet& p = args.parameters;
+  // Readers beyond the graph's own to wait for (the recorder of `corvus launch --record`).
+  const int observers = static_cast<int>(p.unsigned_integer("observers"));
   graph::require_earth_imaging(p, "corvus-shield");
   const bool enabled = p.boolean("enabled");
   const shield::Shield safety = p.has("spec") ? shield::Shield::from_file(p.text("spec"))
@@ -46,7 +48,8 @@ int run_shield(const launch::NodeArguments& args, graph::NodeLog& log) {
   heartbeat.set_state(msg::NODE_STARTING, "waiting for the executive");
   dds::Writer command_w(participant, dds::topics::shield_command);
   dds::Writer event_w(participant, dds::topics::shield_event);
-  if (!graph::wait_for_readers(command_w, 1, log)) return dds::shutdown_requested() ? 0 : 1;
+  if (!graph::wait_for_readers(command_w, 1 + observers, log))
+    return dds::shutdown_requested() ? 0 : 1;
   graph::Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, graph::waking<msg::Clock>(wake));
   dds::Reader request_r(participant, dds::topics::policy_request,

@@ -37,6 +37,8 @@ using std::chrono::steady_clock;
 
 int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
   const launch::ParameterSet& p = args.parameters;
+  // Readers beyond the graph's own to wait for (the recorder of `corvus launch --record`).
+  const int observers = static_cast<int>(p.unsigned_integer("observers"));
   graph::require_earth_imaging(p, "corvus-sim");
   const bool paced = p.text("mode") == "paced";
   const double rate = paced ? p.number("rate") : 0.0;
@@ -83,9 +85,11 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
 
   // Start: every reader of step 0 must be there (state streams are VOLATILE). The nodes create
   // their upstream readers only after their own writers matched, so this covers the whole chain.
-  if (!graph::wait_for_readers(clock_w, 4, log) || !graph::wait_for_readers(meas_w, 1, log) ||
-      !graph::wait_for_readers(res_w, 2, log) || !graph::wait_for_readers(sci_w, 2, log) ||
-      !graph::wait_for_readers(truth_w, 1, log))
+  if (!graph::wait_for_readers(clock_w, 4 + observers, log) ||
+      !graph::wait_for_readers(meas_w, 1 + observers, log) ||
+      !graph::wait_for_readers(res_w, 2 + observers, log) ||
+      !graph::wait_for_readers(sci_w, 2 + observers, log) ||
+      !graph::wait_for_readers(truth_w, 1 + observers, log))
     return dds::shutdown_requested() ? 0 : 1;
   if (!graph::wait_for_writers(config_r, 1, log)) return dds::shutdown_requested() ? 0 : 1;
   std::this_thread::sleep_for(std::chrono::milliseconds(100));  // let discovery settle

@@ -448,7 +448,7 @@ BagSummary record_bag(const RecordOptions& options, const StopFn& stop) {
       for (auto it = waiting.begin(); it != waiting.end();) {
         const MessageType& type = **it;
         const std::vector<Endpoint> writers = graph.writers(type.topic->wire_name);
-        if (writers.empty()) {
+        if (writers.empty() && !options.subscribe_now) {
           ++it;
           continue;
         }
@@ -492,6 +492,7 @@ BagSummary record_bag(const RecordOptions& options, const StopFn& stop) {
       }
     };
 
+    if (options.subscribe_now) subscribe_ready_topics();
     while (!(stop && stop())) {
       const auto now = std::chrono::steady_clock::now();
       if (!waiting.empty() && now - last_discovery_check >= std::chrono::milliseconds(100)) {

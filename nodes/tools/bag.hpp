@@ -32,6 +32,9 @@ struct RecordOptions {
   std::string output;               ///< -o DIR ("": corvus_bag_YYYY_MM_DD-HH_MM_SS here)
   std::vector<std::string> topics;  ///< user names
   bool all = false;                 ///< -a: every corvus topic that has a writer
+  /// Subscribe to every wanted topic at once with the QoS table's profile, before any writer is
+  /// seen (the launcher's --record: the graph waits for the recorder's readers before step 0).
+  bool subscribe_now = false;
   std::chrono::milliseconds commit_interval{200};
   std::int32_t depth = 100;  ///< reader history
   std::ostream* log = nullptr;

@@ -1,8 +1,11 @@
 #include "policy/env/training_env.hpp"
 
+#include <algorithm>
+#include <array>
 #include <stdexcept>
 
 #include "policy/env/earth_imaging_env.hpp"
+#include "policy/env/small_body_env.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
 
 namespace corvus::policy {
@@ -73,10 +76,77 @@ class EarthImagingTrainingEnv final : public TrainingEnv {
   Counts last_;
 };
 
+/// small_body as a TrainingEnv: per-episode metrics are Table 7's rows that `corvus eval` reports.
+class SmallBodyTrainingEnv final : public TrainingEnv {
+ public:
+  SmallBodyTrainingEnv(const SmallBodySetup& setup, bool shield)
+      : env_(setup, shield::Shield::embedded("small_body"), SmallBodyEnvOptions{shield}) {}
+
+  std::string scenario() const override { return "small_body"; }
+  int observation_size() const override { return static_cast<int>(env_.observation_size()); }
+  int action_size() const override { return env_.action_count(); }
+  ActionHead action_head() const override { return ActionHead::categorical; }
+  std::vector<std::string> observation_names() const override {
+    return {env_.observation_names().begin(), env_.observation_names().end()};
+  }
+  std::vector<std::string> action_names() const override {
+    return small_body_action_names(env_.mdp().navigation_action);
+  }
+  std::vector<std::string> metric_names() const override {
+    return {"failed",
+            "delta_v_m_s",
+            "images_collected",
+            "images_downlinked",
+            "map_points_collected",
+            "map_points_downlinked",
+            "shield_overrides"};
+  }
+
+  void reset(std::uint64_t seed, std::span<double> observation) override {
+    const auto obs = env_.reset(seed);
+    std::copy(obs.begin(), obs.end(), observation.begin());
+    overrides_ = 0;
+  }
+
+  TrainingStep step(const TrainingAction& action, std::span<double> observation) override {
+    const SmallBodyStepResult r = env_.step(action.discrete, action.preference);
+    std::copy(r.observation.begin(), r.observation.end(), observation.begin());
+    overrides_ += r.info->shield_override;
+    if (r.terminated || r.truncated) {
+      const sim::SmallBodyTelemetry& tm = env_.sim().telemetry();
+      last_ = {r.info->failure != SmallBodyFailureCause::none ? 1.0 : 0.0,
+               tm.delta_v_used_m_s,
+               static_cast<double>(tm.targets_imaged),
+               static_cast<double>(tm.targets_downlinked),
+               0.0,
+               0.0,
+               static_cast<double>(overrides_)};
+      for (int j = 0; j < sim::small_body::map_count; ++j) {
+        last_[4] += tm.map_points_collected[j];
+        last_[5] += tm.map_points_downlinked[j];
+      }
+    }
+    return {r.reward, r.terminated, r.truncated};
+  }
+
+  void episode_metrics(std::span<double> out) const override {
+    std::copy(last_.begin(), last_.end(), out.begin());
+  }
+
+  void set_parameter(std::string_view name, double) override {
+    throw std::invalid_argument("small_body: no schedulable parameter '" + std::string(name) + "'");
+  }
+
+ private:
+  SmallBodyEnv env_;
+  int overrides_ = 0;
+  std::array<double, 7> last_{};
+};
+
 }  // namespace
 
 std::vector<std::string> training_scenarios() {
-  return {"earth_imaging"};
+  return {"earth_imaging", "small_body"};
 }
 
 std::unique_ptr<TrainingEnv> make_training_env(const std::string& scenario,
@@ -86,7 +156,12 @@ std::unique_ptr<TrainingEnv> make_training_env(const std::string& scenario,
     return std::make_unique<EarthImagingTrainingEnv>(
         sim::load_earth_imaging_scenario("", overrides), shield_enabled);
   }
-  throw std::invalid_argument("unknown scenario '" + scenario + "' (available: earth_imaging)");
+  if (scenario == "small_body") {
+    return std::make_unique<SmallBodyTrainingEnv>(load_small_body_setup("", overrides),
+                                                  shield_enabled);
+  }
+  throw std::invalid_argument("unknown scenario '" + scenario +
+                              "' (available: earth_imaging, small_body)");
 }
 
 }  // namespace corvus::policy

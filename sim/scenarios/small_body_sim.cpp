@@ -515,6 +515,7 @@ void SmallBodySim::advance(const SmallBodyConfiguration& config) {
   tm.min_range_m = min_range;
   tm.collision = min_range <= radius;
   tm.navigation_measurement = config.navigation_update;
+  tm.flight_state = fsw;
   tm.step += 1;
   last_pointing_ = pointing;
 

@@ -109,6 +109,8 @@ struct SmallBodyTelemetry {
   small_body::HillState hill_state = small_body::HillState::Zero();   ///< truth [ᴼr; ᴼṙ]
   small_body::HillState measurement = small_body::HillState::Zero();  ///< per `observation`
   bool navigation_measurement = false;  ///< the step that ended flew with navigation updates on
+  /// After advance(): the state the flight software ended the step on (truth, or its estimate).
+  small_body::HillState flight_state = small_body::HillState::Zero();
   AttitudeState attitude;
   int nearest_target = -1;  ///< nearest not-yet-imaged target, −1 once all are imaged
   Eigen::Vector3d nearest_target_hill_m = Eigen::Vector3d::Zero();  ///< ᴼr_t_nearest

@@ -563,17 +563,18 @@ TEST_F(LaunchFileTest, ResolvesEveryNodeIntoItsCommandLine) {
   EXPECT_EQ(sim.name, "sim");
   EXPECT_TRUE(sim.shutdown_on_exit);
   EXPECT_FALSE(sim.respawn);
-  EXPECT_EQ(sim.argv, (std::vector<std::string>{
-                          dir_.str("bin/corvus-sim"), "--name", "sim", "--domain-id", "17",
-                          "--param", "scenario=earth_imaging", "--param", "seed=7", "--param",
-                          "mode=lockstep", "--param", "config_deadline_s=5", "--param",
-                          "set=spacecraft.mass_kg=300", "--param", "set=site=indian_ocean"}));
+  EXPECT_EQ(sim.argv,
+            (std::vector<std::string>{
+                dir_.str("bin/corvus-sim"), "--name", "sim", "--domain-id", "17", "--param",
+                "scenario=earth_imaging", "--param", "seed=7", "--param", "mode=lockstep",
+                "--param", "config_deadline_s=5", "--param", "set=spacecraft.mass_kg=300",
+                "--param", "set=site=indian_ocean", "--param", "observers=0"}));
   const NodeSpec& policy = d.nodes[1];
   EXPECT_TRUE(policy.respawn);
   EXPECT_EQ(policy.respawn_delay_s, 1.5);
   EXPECT_EQ(policy.respawn_max_retries, 3);
   EXPECT_FALSE(policy.shutdown_on_exit);
-  EXPECT_EQ(params_of(policy), (std::vector<std::string>{"scenario=earth_imaging",
+  EXPECT_EQ(params_of(policy), (std::vector<std::string>{"scenario=earth_imaging", "observers=0",
                                                          "policy=" + dir_.str("policies/p.yaml"),
                                                          "deterministic=true"}));
   const NodeSpec& ground = d.nodes[2];
@@ -692,7 +693,7 @@ TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
        "nodes.sim.parameters.set: element 0: expected key.path=value, got 'nonsense'"},
       {"  sim: {node: sim, parameters: {sed: 1}}\n",
        "nodes.sim.parameters.sed: unknown parameter of a sim node (it takes: scenario, seed, mode, "
-       "rate, config_deadline_s, summary, set, clock_hz)"},
+       "rate, config_deadline_s, summary, set, observers, clock_hz)"},
       {"  sim: {node: sim, parameters: {seed: 1, set: [spacecraft.mass=1]}}\n",
        "nodes.sim.parameters.set: --set spacecraft.mass=1: unknown key 'spacecraft.mass' in "
        "earth_imaging.yaml"},
@@ -814,8 +815,16 @@ TEST_F(LaunchFileTest, SummaryPaceAndRecordShapeTheGraph) {
   EXPECT_EQ(d.sigint_grace_s, 1.0);
   ASSERT_EQ(d.nodes.size(), 6u);
   EXPECT_EQ(d.nodes[0].name, "record");
-  EXPECT_EQ(d.nodes[0].argv, (std::vector<std::string>{"/opt/corvus/bin/corvus", "bag", "record",
-                                                       "-a", "-o", dir_.str("bags/run1")}));
+  EXPECT_EQ(d.nodes[0].argv,
+            (std::vector<std::string>{"/opt/corvus/bin/corvus", "bag", "record", "-a",
+                                      "--subscribe-now", "-o", dir_.str("bags/run1")}));
+  // Every node that writes the graph's topics waits for the recorder's readers too.
+  for (std::size_t i = 1; i < d.nodes.size(); ++i) {
+    if (d.nodes[i].kind == "ground" || d.nodes[i].kind == "process") continue;
+    const std::vector<std::string> params = params_of(d.nodes[i]);
+    EXPECT_NE(std::find(params.begin(), params.end(), "observers=1"), params.end())
+        << d.nodes[i].name;
+  }
   const std::vector<std::string> sim = params_of(d.nodes[1]);
   for (const std::string& p : std::vector<std::string>{"mode=paced", "rate=2.5",
                                                        "summary=" + dir_.str("out/summary.json")}) {
@@ -878,7 +887,7 @@ TEST_F(LaunchFileTest, NodesParseWhatTheLauncherPasses) {
             "corvus-sim --param: rate: allowed only with mode: paced");
   EXPECT_EQ(error_of("sim", with({"--param", "sed=1"})),
             "corvus-sim --param sed: unknown parameter of a sim node (it takes: scenario, seed, "
-            "mode, rate, config_deadline_s, summary, set, clock_hz)");
+            "mode, rate, config_deadline_s, summary, set, observers, clock_hz)");
   EXPECT_EQ(error_of("sim", with({"--param", "seed=1", "--param", "seed=2"})),
             "corvus-sim --param seed: given twice");
   EXPECT_EQ(error_of("sim", with({"--domain-id", "999"})),

@@ -1,0 +1,237 @@
+#include "policy/env/small_body_env.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "sim/random.hpp"
+
+namespace corvus::policy {
+
+using sim::small_body::SmallBodyAction;
+
+std::string_view small_body_failure_name(SmallBodyFailureCause cause) {
+  switch (cause) {
+    case SmallBodyFailureCause::none:
+      return "none";
+    case SmallBodyFailureCause::battery_empty:
+      return "battery_empty";
+    case SmallBodyFailureCause::buffer_full:
+      return "buffer_full";
+    case SmallBodyFailureCause::collision:
+      return "collision";
+    case SmallBodyFailureCause::delta_v_exhausted:
+      return "delta_v_exhausted";
+  }
+  return "unknown";
+}
+
+SmallBodyFailureCause small_body_failure_cause(const sim::SmallBodyTelemetry& tm) {
+  // Eq. 19's order: z == 0, b >= 1, |r| <= r_ast, ΔV >= ΔV_budget.
+  if (tm.battery_empty) return SmallBodyFailureCause::battery_empty;
+  if (tm.buffer_full) return SmallBodyFailureCause::buffer_full;
+  if (tm.collision) return SmallBodyFailureCause::collision;
+  if (tm.delta_v_exhausted) return SmallBodyFailureCause::delta_v_exhausted;
+  return SmallBodyFailureCause::none;
+}
+
+SmallBodyRewardCounts small_body_reward_counts(const sim::SmallBodyTelemetry& tm) {
+  SmallBodyRewardCounts c;
+  c.new_images = tm.new_images;
+  c.new_downlinked_images = tm.new_downlinked_images;
+  for (int j = 0; j < sim::small_body::map_count; ++j) {
+    c.new_map_points += tm.new_map_points[j];
+    c.new_downlinked_map_points += tm.new_downlinked_map_points[j];
+  }
+  c.failed = tm.failed();
+  return c;
+}
+
+double small_body_reward(int action, const SmallBodyRewardCounts& counts,
+                         const SmallBodyRewardWeights& w, int target_count, int points_per_map) {
+  // Eq. 18, case by case.
+  if (counts.failed) return -w.failure;
+  const double per_target = 1.0 / target_count;
+  const double per_point = 1.0 / (3.0 * points_per_map);  // 1 / (3|M|)
+  switch (static_cast<SmallBodyAction>(action)) {
+    case SmallBodyAction::image:
+      return w.image * per_target * counts.new_images;
+    case SmallBodyAction::map:
+      return w.map * per_point * counts.new_map_points;
+    case SmallBodyAction::downlink:
+      return w.image_downlink * per_target * counts.new_downlinked_images +
+             w.map_downlink * per_point * counts.new_downlinked_map_points;
+    default:
+      return 0.0;
+  }
+}
+
+SmallBodyEnv::SmallBodyEnv(const SmallBodySetup& setup, shield::Shield shield,
+                           SmallBodyEnvOptions options)
+    : mdp_(setup.mdp),
+      sim_(setup.scenario),
+      shield_(std::move(shield)),
+      shield_inputs_(shield_),
+      options_(options),
+      executive_(setup.scenario, small_body_flight_state(setup.mdp.observation),
+                 setup.mdp.navigation_action),
+      ekf_(sim_.dynamics(), small_body_ekf_parameters(setup)),
+      scales_(small_body_observation_scales(setup.scenario)) {
+  // The spec may declare more actions (the navigation update) than this action space uses; the
+  // ones used must be the same, in the same order.
+  const std::vector<std::string> names = small_body_action_names(mdp_.navigation_action);
+  if (shield_.action_count() < static_cast<int>(names.size()))
+    throw std::invalid_argument("small_body: the safety spec declares " +
+                                std::to_string(shield_.action_count()) + " actions, expected " +
+                                std::to_string(names.size()));
+  for (std::size_t a = 0; a < names.size(); ++a)
+    if (shield_.action_name(static_cast<int>(a)) != names[a])
+      throw std::invalid_argument("small_body: the safety spec's action " + std::to_string(a) +
+                                  " is '" + shield_.action_name(static_cast<int>(a)) +
+                                  "', expected '" + names[a] + "'");
+  if (shield_.action_count() > static_cast<int>(preference_.size()))
+    throw std::invalid_argument("small_body: the safety spec declares more than 13 actions");
+}
+
+const sim::small_body::HillState& SmallBodyEnv::flight_state() const {
+  const sim::SmallBodyTelemetry& tm = sim_.telemetry();
+  switch (executive_.flight_state()) {
+    case executive::SmallBodyFlightState::truth:
+      return tm.hill_state;
+    case executive::SmallBodyFlightState::measurement:
+      return tm.measurement;
+    case executive::SmallBodyFlightState::estimate:
+      return ekf_.state();
+  }
+  return tm.hill_state;
+}
+
+shield::SmallBodyShieldState SmallBodyEnv::shield_state() const {
+  const sim::SmallBodyTelemetry& tm = sim_.telemetry();
+  const double now_s = sim_.time_s();
+  shield::SmallBodyShieldState s;
+  s.charge_fraction = tm.charge_fraction;
+  s.buffer_fraction = tm.buffer_fraction;
+  s.delta_v_fraction = tm.delta_v_used_m_s / scales_.delta_v_budget_m_s;
+  s.range_radii = flight_state().head<3>().norm() / scales_.radius_m;
+  s.waypoint_polar_deg =
+      sim::small_body::waypoint_polar_angle_rad(executive_.waypoints().current()) /
+      sim::small_body::kDegToRad;
+  s.waypoint_change_allowed = executive_.waypoints().can_change(now_s);
+  return s;
+}
+
+void SmallBodyEnv::build_observation() {
+  const sim::SmallBodyTelemetry& tm = sim_.telemetry();
+  SmallBodyObservationInputs in;
+  in.state = flight_state();
+  in.nearest_target_hill_m = tm.nearest_target_hill_m;
+  in.waypoint_hill_m = tm.waypoint_hill_m;
+  in.previous_waypoint_hill_m = tm.previous_waypoint_hill_m;
+  in.targets_imaged = tm.targets_imaged;
+  in.targets_downlinked = tm.targets_downlinked;
+  in.map_region_fraction = tm.map_region_fraction;
+  in.charge_fraction = tm.charge_fraction;
+  in.in_eclipse = tm.in_eclipse;
+  in.buffer_fraction = tm.buffer_fraction;
+  in.delta_v_used_m_s = tm.delta_v_used_m_s;
+  in.ground_station_indicator = tm.ground_station_indicator;
+  in.covariance_diagonal = ekf_.covariance().diagonal();
+  build_small_body_observation(in, scales_, mdp_.observation,
+                               std::span<double>(observation_.data(), observation_size()));
+}
+
+std::span<const double> SmallBodyEnv::reset(std::uint64_t seed) {
+  const sim::SmallBodyScenario& s = sim_.scenario();
+  const sim::SmallBodyInitialState initial = sim::draw_small_body_initial_state(s, seed);
+  sim_.reset(initial);
+  executive_.reset(initial.waypoint, sim_.time_s());
+  // Algorithm 1 line 1 with the Sec. II.E initial error: x̂0 = truth + U[±5 m, ±0.01 m/s].
+  sim::Random rng(sim::derive_stream_seed(seed, small_body_ekf_initial_error_stream));
+  ekf_.initialize(sim_.time_s(), nav::perturbed_initial_estimate(sim_.telemetry().hill_state, rng),
+                  nav::initial_covariance());
+  steps_ = 0;
+  done_ = false;
+  info_ = SmallBodyStepInfo{};
+  build_observation();
+  return observation();
+}
+
+void SmallBodyEnv::catch_up_filter() {
+  // Algorithm 1 over the step that ended (see the header): P⁻ by eq. 9 with Q of eq. 10, x̂⁻ as
+  // the flight software propagated it under its own control, then the update when measured.
+  const sim::SmallBodyTelemetry& tm = sim_.telemetry();
+  const double t_s = sim_.time_s();
+  ekf_.propagate(t_s);
+  const nav::StateMatrix predicted = ekf_.covariance();  // a copy: initialize() symmetrises it
+  ekf_.initialize(t_s, tm.flight_state, predicted);
+  const bool measured = mdp_.navigation_action ? tm.navigation_measurement : true;
+  if (measured) ekf_.update(tm.measurement);
+  info_.navigation_update = measured;
+}
+
+SmallBodyStepResult SmallBodyEnv::step(int action, std::span<const double> preference) {
+  if (done_) throw std::logic_error("small_body: step() after the episode ended; call reset()");
+  const int n = action_count();
+  if (action < 0 || action >= n)
+    throw std::out_of_range("small_body: action " + std::to_string(action) + " is not in 0.." +
+                            std::to_string(n - 1));
+  if (!preference.empty() && static_cast<int>(preference.size()) != n)
+    throw std::invalid_argument("small_body: the preference has " +
+                                std::to_string(preference.size()) + " values, expected " +
+                                std::to_string(n));
+  SmallBodyStepInfo& info = info_;
+  info = SmallBodyStepInfo{};
+  info.step = sim_.telemetry().step;
+  info.requested_action = action;
+  const double now_s = sim_.time_s();
+
+  // 1. Shield (post-posed): an unsafe request becomes the allowed action ranked highest. Actions
+  // the spec has beyond this action space rank lowest (NaN), so they are never substituted while
+  // another is allowed (charge always is, outside the failure state).
+  int commanded = action;
+  if (options_.shield_enabled) {
+    const int spec_actions = shield_.action_count();
+    std::span<const double> ranking;
+    if (!preference.empty()) {
+      for (int a = 0; a < spec_actions; ++a)
+        preference_[a] = a < n ? preference[a] : std::numeric_limits<double>::quiet_NaN();
+      ranking = std::span<const double>(preference_.data(), static_cast<std::size_t>(spec_actions));
+    }
+    const shield::Shield::Decision d = shield_.filter(action, ranking, shield_telemetry());
+    commanded = d.action < n ? d.action : 0;
+    info.shield_override = commanded != action;
+    info.shield_state = d.state;
+  }
+  info.commanded_action = commanded;
+
+  // 2. Executive: configuration, waypoint rule, what the controller acts on.
+  const executive::SmallBodyExecutiveStep ex = executive_.step(commanded, now_s, flight_state());
+  info.waypoint_move = ex.waypoint_move;
+  info.waypoint_changed = ex.waypoint_changed;
+  info.duration_s = ex.config.duration_s;
+
+  // 3. Sim integrates the step; 4. the filter catches up.
+  sim_.advance(ex.config);
+  ++steps_;
+  if (executive_.flight_state() == executive::SmallBodyFlightState::estimate) catch_up_filter();
+
+  // 5. Reward (eq. 18), failure (eq. 19), the horizon.
+  const sim::SmallBodyTelemetry& tm = sim_.telemetry();
+  info.new_images = tm.new_images;
+  info.new_map_points = tm.new_map_points;
+  info.new_downlinked_images = tm.new_downlinked_images;
+  info.new_downlinked_map_points = tm.new_downlinked_map_points;
+  info.position_error_m = (flight_state().head<3>() - tm.hill_state.head<3>()).norm();
+  info.failure = small_body_failure_cause(tm);
+  info.reward = small_body_reward(commanded, small_body_reward_counts(tm), mdp_.reward);
+  const bool terminated = info.failure != SmallBodyFailureCause::none;
+  const bool truncated = !terminated && sim_.time_s() >= sim_.scenario().horizon_s - 1e-9;
+  done_ = terminated || truncated;
+
+  build_observation();
+  return {observation(), info.reward, terminated, truncated, &info_};
+}
+
+}  // namespace corvus::policy

@@ -1,0 +1,166 @@
+// The small_body in-process environment (seed paper 001, Herrmann & Schaub, Sec. II.F-II.J): sim,
+// navigation filter, shield and mode executive composed in the order the node graph runs them
+// (DESIGN.md, "One decision step, as data"). reset(seed) -> observation; step(action) ->
+// observation, reward (eq. 18), terminated (failure, eq. 19), truncated (the 7-day horizon), info.
+// Deterministic for a seed; no heap allocation per step after construction.
+//
+// One decision step:
+//  1. the shield (post-posed, nodes/shield/specs/small_body.yaml) checks the request against the
+//     resources, the flight software's range and the waypoint grid, and may replace it;
+//  2. the executive turns the command into a configuration (Table 4, the Sec. II.H durations, the
+//     8000-s rule, the last step cut at the horizon) with the state the controller acts on;
+//  3. the simulator flies it;
+//  4. with an EKF variant, the filter catches up (Algorithm 1): the flight software has propagated
+//     its estimate over the step with its own commanded control (the simulator does that,
+//     SmallBodyTelemetry::flight_state: lines 3-7 for x̂), and the filter propagates the
+//     covariance (eq. 9, Φ along the coasting arc from x̂⁺: the control is additive in eq. 1, so Φ
+//     depends on it only through where A(x) is evaluated, and A's gravity part, μ/r³ ≈ 1.2e-8
+//     s⁻² at 750 m, moves Φ from the kinematic [I, tI; 0, I] by μ t²/r³ ≈ 0.05 over a 2000-s
+//     step; the coasting arc stays within 17 m of a held waypoint (70 m over a map step), and
+//     during a move the arcs part by up to the move's 400 m, which turns that 0.05 by at most the
+//     move's 60°: a few per cent of Φ) with Q of eq. 10 for the step; then, at every boundary
+//     (Sec. IV.C: "the EKF continually ingests measurements") or, with the navigation action,
+//     only after a navigation step (Sec. IV.E), it ingests the Table 2 measurement (eqs. 11-14).
+//     The simulator gives one measurement per boundary, so a navigation step is one update;
+//  5. reward, failure and the end of the episode; the observation.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <string_view>
+
+#include "nodes/executive/small_body_executive.hpp"
+#include "nodes/nav/ekf.hpp"
+#include "nodes/shield/shield.hpp"
+#include "nodes/shield/small_body_shield_inputs.hpp"
+#include "policy/env/small_body_setup.hpp"
+#include "policy/observation/small_body_observation.hpp"
+#include "sim/scenarios/small_body_sim.hpp"
+
+namespace corvus::policy {
+
+/// Stream number of the EKF's initial error (Sec. II.E) for derive_stream_seed (sim/random.hpp).
+inline constexpr std::uint64_t small_body_ekf_initial_error_stream = 0x103;
+
+/// The eq. 19 condition that ended an episode (the first that holds, in eq. 19's order).
+enum class SmallBodyFailureCause : std::uint8_t {
+  none = 0,
+  battery_empty = 1,      ///< z == 0
+  buffer_full = 2,        ///< b >= 1
+  collision = 3,          ///< |ᴼr| <= r_ast
+  delta_v_exhausted = 4,  ///< ΔV >= ΔV_budget
+};
+inline constexpr int small_body_failure_cause_count = 5;
+std::string_view small_body_failure_name(SmallBodyFailureCause cause);
+SmallBodyFailureCause small_body_failure_cause(const sim::SmallBodyTelemetry& telemetry);
+
+/// The H-term sums of eq. 18 over one step (eq. 20: false at i, true at i + 1).
+struct SmallBodyRewardCounts {
+  int new_images = 0;                 ///< Σ_j H(c_j)
+  int new_map_points = 0;             ///< Σ_j Σ_k H(m_jk)
+  int new_downlinked_images = 0;      ///< Σ_j H(d_j)
+  int new_downlinked_map_points = 0;  ///< Σ_j Σ_k H(f_jk)
+  bool failed = false;                ///< eq. 19
+};
+SmallBodyRewardCounts small_body_reward_counts(const sim::SmallBodyTelemetry& telemetry);
+
+/// Eq. 18 for the action flown: −F on failure; else A/|T| Σ H(c_j) for image, B/(3|M|) Σ H(m_jk)
+/// for map, C/|T| Σ H(d_j) + D/(3|M|) Σ H(f_jk) for downlink, 0 otherwise. |T| = 10 targets,
+/// |M| = 500 points per map (Sec. II.B).
+double small_body_reward(int action, const SmallBodyRewardCounts& counts,
+                         const SmallBodyRewardWeights& weights,
+                         int target_count = sim::small_body::imaging_target_count,
+                         int points_per_map = sim::small_body::map_point_count);
+
+/// What happened in one decision step (eval metrics and the trainer's success stats).
+struct SmallBodyStepInfo {
+  std::int64_t step = 0;     ///< decision step k that this info describes
+  int requested_action = 0;  ///< what the agent asked for
+  int commanded_action = 0;  ///< after the shield (= the action flown)
+  bool shield_override = false;
+  int shield_state = -1;          ///< abstract state the shield classified (the rule)
+  bool waypoint_move = false;     ///< a move was flown
+  bool waypoint_changed = false;  ///< and the 8000-s rule let it change the waypoint
+  double duration_s = 0.0;
+  int new_images = 0;
+  std::array<int, sim::small_body::map_count> new_map_points{};
+  int new_downlinked_images = 0;
+  std::array<int, sim::small_body::map_count> new_downlinked_map_points{};
+  bool navigation_update = false;  ///< the EKF ingested a measurement at the end of the step
+  double position_error_m = 0.0;   ///< |r the agent observes − r true| at the end of the step
+  double reward = 0.0;
+  SmallBodyFailureCause failure = SmallBodyFailureCause::none;
+};
+
+struct SmallBodyStepResult {
+  std::span<const double> observation;
+  double reward = 0.0;
+  bool terminated = false;
+  bool truncated = false;
+  const SmallBodyStepInfo* info = nullptr;
+};
+
+struct SmallBodyEnvOptions {
+  bool shield_enabled = true;
+};
+
+class SmallBodyEnv {
+ public:
+  /// `shield` is solved at construction from its spec; its actions must begin with this
+  /// environment's (Throws std::invalid_argument otherwise).
+  SmallBodyEnv(const SmallBodySetup& setup, shield::Shield shield, SmallBodyEnvOptions options);
+  // The shield inputs refer to the shield member: the environment stays where it was built.
+  SmallBodyEnv(const SmallBodyEnv&) = delete;
+  SmallBodyEnv& operator=(const SmallBodyEnv&) = delete;
+
+  std::span<const double> reset(std::uint64_t seed);
+
+  /// `preference` ranks the actions for the post-posed shield (e.g. the policy's probabilities):
+  /// empty, or action_count() values. Empty means the request alone counts (any allowed action,
+  /// lowest index first).
+  SmallBodyStepResult step(int action, std::span<const double> preference = {});
+
+  int action_count() const { return executive_.action_count(); }
+  std::size_t observation_size() const { return small_body_observation_size(mdp_.observation); }
+  std::span<const std::string_view> observation_names() const {
+    return small_body_observation_names(mdp_.observation);
+  }
+  std::span<const double> observation() const { return {observation_.data(), observation_size()}; }
+  const SmallBodyStepInfo& info() const { return info_; }
+  const sim::SmallBodySim& sim() const { return sim_; }
+  const executive::SmallBodyExecutive& executive() const { return executive_; }
+  const nav::SmallBodyEkf& ekf() const { return ekf_; }
+  const shield::Shield& safety_shield() const { return shield_; }
+  const SmallBodyMdpConfig& mdp() const { return mdp_; }
+  const sim::SmallBodyScenario& scenario() const { return sim_.scenario(); }
+  /// The state the flight software holds now: truth, the measurement or the EKF estimate.
+  const sim::small_body::HillState& flight_state() const;
+  /// The shield's view of the current boundary and its telemetry record.
+  shield::SmallBodyShieldState shield_state() const;
+  shield::Telemetry shield_telemetry() const { return shield_inputs_.make(shield_state()); }
+  /// FNV-1a hash over every decision boundary's state and mode flown since reset.
+  std::uint64_t trajectory_hash() const { return sim_.trajectory_hash(); }
+  bool done() const { return done_; }
+  int steps_taken() const { return steps_; }
+
+ private:
+  void build_observation();
+  void catch_up_filter();
+
+  SmallBodyMdpConfig mdp_;
+  sim::SmallBodySim sim_;
+  shield::Shield shield_;
+  shield::SmallBodyShieldInputs shield_inputs_;
+  SmallBodyEnvOptions options_;
+  executive::SmallBodyExecutive executive_;
+  nav::SmallBodyEkf ekf_;
+  SmallBodyObservationScales scales_;
+  std::array<double, small_body_observation_size_max> observation_{};
+  std::array<double, sim::small_body::small_body_action_count> preference_{};
+  SmallBodyStepInfo info_;
+  int steps_ = 0;
+  bool done_ = false;
+};
+
+}  // namespace corvus::policy
