@@ -4,56 +4,30 @@
 #include <optional>
 #include <stdexcept>
 
+#include "sim/scenarios/scenario_document.hpp"
 #include "sim/time.hpp"
-
-namespace corvus::embedded {
-std::optional<std::string_view> scenario_text(std::string_view name);
-}
 
 namespace corvus::sim {
 namespace {
 
 constexpr double deg = std::numbers::pi / 180.0;
 
-Eigen::Vector3d vector3(const config::Section& s, std::string_view key) {
-  const std::vector<double> v = s.numbers(key, 3);
-  return {v[0], v[1], v[2]};
-}
-
-Eigen::Vector3d unit_vector3(const config::Section& s, std::string_view key) {
-  const Eigen::Vector3d v = vector3(s, key);
-  if (v.norm() < 1e-12) s.fail(key, "must be a non-zero direction");
-  return v.normalized();
-}
-
 }  // namespace
 
 config::Document earth_imaging_default_document() {
-  const auto text = embedded::scenario_text("earth_imaging.yaml");
-  if (!text) throw config::ConfigError("earth_imaging.yaml: not compiled into this binary");
-  return config::Document::parse(*text, "earth_imaging.yaml");
+  return embedded_scenario_document("earth_imaging");
 }
 
 EarthImagingScenario load_earth_imaging_scenario(const std::string& file,
                                                  const std::vector<std::string>& overrides) {
-  config::Document doc =
-      file.empty() ? earth_imaging_default_document() : config::Document::load_file(file);
-  for (const auto& o : overrides) doc.apply_set(o);
-  return parse_earth_imaging_scenario(doc);
+  return parse_earth_imaging_scenario(load_scenario_document("earth_imaging", file, overrides));
 }
 
 EarthImagingScenario parse_earth_imaging_scenario(const config::Document& doc) {
   const config::Section root(doc, doc.root(), "");
   EarthImagingScenario s;
   s.source = doc.source();
-  if (root.string("scenario") != "earth_imaging") root.fail("scenario", "expected 'earth_imaging'");
-  root.integer("version", 1, 1);
-  s.epoch_utc = root.string("epoch_utc");
-  try {
-    parse_utc(s.epoch_utc);
-  } catch (const std::invalid_argument& e) {
-    root.fail("epoch_utc", e.what());
-  }
+  s.epoch_utc = scenario_header_epoch(root, "earth_imaging");
 
   // Sites: every entry is checked, not only the selected one, so a typo anywhere is caught.
   const config::Section sites = root.section("sites");

@@ -8,25 +8,15 @@
 #include <stdexcept>
 #include <string_view>
 
+#include "sim/scenarios/scenario_document.hpp"
 #include "sim/small_body/waypoints.hpp"
 #include "sim/sun.hpp"
 #include "sim/time.hpp"
-
-namespace corvus::embedded {
-std::optional<std::string_view> scenario_text(std::string_view name);
-}
 
 namespace corvus::sim {
 namespace {
 
 constexpr double deg = std::numbers::pi / 180.0;
-
-Eigen::Vector3d unit_vector3(const config::Section& s, std::string_view key) {
-  const std::vector<double> v = s.numbers(key, 3);
-  const Eigen::Vector3d u(v[0], v[1], v[2]);
-  if (u.norm() < 1e-12) s.fail(key, "must be a non-zero direction");
-  return u.normalized();
-}
 
 // True when `big` is a whole multiple (≥ 1) of `small`: the sim runs nested integer loops.
 bool whole_multiple(double big, double small) {
@@ -60,31 +50,19 @@ std::vector<int> grid_indices(const config::Section& s, std::string_view key, do
 }  // namespace
 
 config::Document small_body_default_document() {
-  const auto text = embedded::scenario_text("small_body.yaml");
-  if (!text) throw config::ConfigError("small_body.yaml: not compiled into this binary");
-  return config::Document::parse(*text, "small_body.yaml");
+  return embedded_scenario_document("small_body");
 }
 
 SmallBodyScenario load_small_body_scenario(const std::string& file,
                                            const std::vector<std::string>& overrides) {
-  config::Document doc =
-      file.empty() ? small_body_default_document() : config::Document::load_file(file);
-  for (const auto& o : overrides) doc.apply_set(o);
-  return parse_small_body_scenario(doc);
+  return parse_small_body_scenario(load_scenario_document("small_body", file, overrides));
 }
 
 SmallBodyScenario parse_small_body_scenario(const config::Document& doc) {
   const config::Section root(doc, doc.root(), "");
   SmallBodyScenario s;
   s.source = doc.source();
-  if (root.string("scenario") != "small_body") root.fail("scenario", "expected 'small_body'");
-  root.integer("version", 1, 1);
-  s.epoch_utc = root.string("epoch_utc");
-  try {
-    parse_utc(s.epoch_utc);
-  } catch (const std::invalid_argument& e) {
-    root.fail("epoch_utc", e.what());
-  }
+  s.epoch_utc = scenario_header_epoch(root, "small_body");
 
   // Episode timing: dynamics ≤ control ≤ science steps, each a whole multiple of the one below.
   const config::Section ep = root.section("episode");
