@@ -5,9 +5,7 @@
 // Publishers and subscribers are in-process participants of the DDS layer (loopback profile); the
 // killed recorder is this test executable re-run as a child. This file owns DDS domain ids
 // 200..209, one per test.
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <spawn.h>
 #include <sqlite3.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
@@ -38,8 +36,7 @@
 #include "nodes/dds/typed_endpoint.hpp"
 #include "nodes/tools/bag.hpp"
 #include "nodes/tools/raw_endpoint.hpp"
-
-extern char** environ;
+#include "tests/support/process_helpers.hpp"
 
 namespace {
 
@@ -47,6 +44,8 @@ namespace cdds = corvus::dds;
 namespace ct = corvus::tools;
 namespace msg = corvus::msg;
 namespace fs = std::filesystem;
+namespace ctest = corvus::test;
+using ctest::TempDir;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
@@ -65,24 +64,6 @@ ct::StopFn stop_after(std::chrono::milliseconds d) {
   const auto until = Clock::now() + d;
   return [until] { return Clock::now() >= until; };
 }
-
-// A fresh directory under the test temp dir, removed with its contents at scope exit.
-class TempDir {
- public:
-  TempDir() {
-    std::string pattern = (fs::temp_directory_path() / "corvus_bag_test_XXXXXX").string();
-    if (::mkdtemp(pattern.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path_ = pattern;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  const fs::path& path() const { return path_; }
-
- private:
-  fs::path path_;
-};
 
 template <class PubSubT>
 std::vector<std::uint8_t> serialized(const typename PubSubT::type& m) {
@@ -131,8 +112,8 @@ std::vector<std::vector<std::uint8_t>> blobs_of(const fs::path& db_path, const s
 // ---- arguments ----------------------------------------------------------------------------------
 
 TEST(BagArguments, BadArgumentsAreOneClearErrorAndCreateNothing) {
-  TempDir tmp;
-  const fs::path out = tmp.path() / "bag";
+  TempDir tmp("corvus_bag_test_");
+  const fs::path out = tmp.path / "bag";
   auto refuse = [&](ct::RecordOptions o, const std::string& expected) {
     try {
       ct::record_bag(o, stop_after(1ms));
@@ -152,22 +133,22 @@ TEST(BagArguments, BadArgumentsAreOneClearErrorAndCreateNothing) {
   o.topics = {"/sim/clock", "/sim/clok"};
   refuse(o, "unknown topic '/sim/clok'");
   o.topics = {"/sim/clock"};
-  o.output = (tmp.path() / "missing" / "bag").string();
+  o.output = (tmp.path / "missing" / "bag").string();
   refuse(o, "does not exist");
-  o.output = tmp.path().string();
+  o.output = tmp.path.string();
   refuse(o, "already exists");
 
   try {
-    ct::read_bag((tmp.path() / "nope").string());
+    ct::read_bag((tmp.path / "nope").string());
     ADD_FAILURE() << "missing bag accepted";
   } catch (const ct::ArgumentError& e) {
     EXPECT_EQ(std::string(e.what()),
-              "bag '" + (tmp.path() / "nope").string() + "': no such directory");
+              "bag '" + (tmp.path / "nope").string() + "': no such directory");
   }
-  EXPECT_THROW(ct::read_bag(tmp.path().string()), ct::ArgumentError);  // not a bag
+  EXPECT_THROW(ct::read_bag(tmp.path.string()), ct::ArgumentError);  // not a bag
 
   ct::PlayOptions p;
-  p.bag = (tmp.path() / "nope").string();
+  p.bag = (tmp.path / "nope").string();
   for (double rate : {0.0, -1.0, std::nan(""), HUGE_VAL}) {
     p.rate = rate;
     try {
@@ -190,8 +171,8 @@ struct Received {
 };
 
 TEST(BagRoundTrip, RecordInfoPlayReproducesPayloadsAndTiming) {
-  TempDir tmp;
-  const fs::path bag_dir = tmp.path() / "mission";
+  TempDir tmp("corvus_bag_test_");
+  const fs::path bag_dir = tmp.path / "mission";
   std::map<std::string, std::vector<std::vector<std::uint8_t>>> sent;  // topic -> payloads
   std::vector<Clock::time_point> clock_sent_at;
 
@@ -363,22 +344,8 @@ std::set<std::string> shm_files_mapped_by(pid_t pid) {
 }
 
 pid_t spawn_recorder_child(const fs::path& bag_dir) {
-  std::vector<std::string> env;
-  for (char** e = environ; *e != nullptr; ++e) env.emplace_back(*e);
-  env.push_back("CORVUS_BAG_TEST_CHILD=" + bag_dir.string());
-  std::vector<char*> envp;
-  for (std::string& e : env) envp.push_back(e.data());
-  envp.push_back(nullptr);
-  std::string exe = "/proc/self/exe";
-  std::string filter = "--gtest_filter=BagChild.RecordUntilKilled";
-  std::vector<char*> argv = {exe.data(), filter.data(), nullptr};
-  posix_spawn_file_actions_t actions;
-  ::posix_spawn_file_actions_init(&actions);
-  ::posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  const int rc = ::posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), envp.data());
-  ::posix_spawn_file_actions_destroy(&actions);
-  return rc == 0 ? pid : -1;
+  return ctest::spawn_self("BagChild.RecordUntilKilled",
+                           {"CORVUS_BAG_TEST_CHILD=" + bag_dir.string()});
 }
 
 // Child of BagCrash.KilledRecorderLeavesAReadableBag: records /sim/clock until killed (30 s at
@@ -395,8 +362,8 @@ TEST(BagChild, RecordUntilKilled) {
 }
 
 TEST(BagCrash, KilledRecorderLeavesAReadableBagMissingAtMostTheLastSecond) {
-  TempDir tmp;
-  const fs::path bag_dir = tmp.path() / "crashed";
+  TempDir tmp("corvus_bag_test_");
+  const fs::path bag_dir = tmp.path / "crashed";
   auto pub = std::make_unique<cdds::Participant>(options("sim", kDomainKilled));
   auto clock = std::make_unique<cdds::Writer<msg::ClockPubSubType>>(*pub, cdds::topics::sim_clock);
 

@@ -8,9 +8,7 @@
 // file owns DDS domain ids 170..181, one per test, so tests can run in parallel under ctest.
 // Tests that need a second process re-run this binary as a child (DdsChild.*, skipped unless
 // CORVUS_DDS_TEST_CHILD is set).
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <spawn.h>
 #include <sys/prctl.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -44,14 +42,14 @@
 #include "nodes/dds/shutdown.hpp"
 #include "nodes/dds/topics.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
-
-extern char** environ;
+#include "tests/support/process_helpers.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
 namespace cdds = corvus::dds;
 namespace msg = corvus::msg;
+namespace ctest = corvus::test;
 namespace fdds = eprosima::fastdds::dds;
 
 constexpr int kDomainRoundTrip = 170;
@@ -111,35 +109,7 @@ bool file_exists(const std::string& name) {
 
 // Starts this test binary as a child running one DdsChild test, with extra environment.
 pid_t spawn_child(const std::string& test, const std::vector<std::string>& extra_env) {
-  std::vector<std::string> env;
-  for (char** e = environ; *e != nullptr; ++e) env.emplace_back(*e);
-  env.insert(env.end(), extra_env.begin(), extra_env.end());
-  std::vector<char*> envp;
-  for (auto& s : env) envp.push_back(s.data());
-  envp.push_back(nullptr);
-  std::string exe = "/proc/self/exe";
-  std::string filter = "--gtest_filter=DdsChild." + test;
-  std::vector<char*> argv = {exe.data(), filter.data(), nullptr};
-  // The child's gtest banner would interleave with ours: keep its stderr (failures) only.
-  posix_spawn_file_actions_t actions;
-  ::posix_spawn_file_actions_init(&actions);
-  ::posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  const int rc = ::posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), envp.data());
-  ::posix_spawn_file_actions_destroy(&actions);
-  return rc == 0 ? pid : -1;
-}
-
-// Waits for a child to exit (bounded); returns its wait status, or nullopt after the timeout.
-std::optional<int> wait_child(pid_t pid, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    int status = 0;
-    const pid_t r = ::waitpid(pid, &status, WNOHANG);
-    if (r == pid) return status;
-    std::this_thread::sleep_for(10ms);
-  }
-  return std::nullopt;
+  return ctest::spawn_self("DdsChild." + test, extra_env);
 }
 
 bool is_child(const char* role) {
@@ -728,7 +698,7 @@ TEST(DdsHeartbeat, MonitorSeesAKilledNodeAndItsFilesAreCleanedUp) {
     }
     ASSERT_EQ(::kill(child, SIGKILL), 0);
     const auto killed = std::chrono::steady_clock::now();
-    ASSERT_TRUE(wait_child(child, 5s).has_value());
+    ASSERT_TRUE(ctest::wait_status(child, 5s).has_value());
     ASSERT_TRUE(up) << "child heartbeat never seen";
     ASSERT_TRUE(monitor.wait_for("victim", false, 3s));
     detected = std::chrono::steady_clock::now() - killed;
@@ -820,7 +790,7 @@ TEST(DdsParticipant, ProfileOverrideFromTheEnvironment) {
     const pid_t child = spawn_child(role == "profile" ? "ProfileFromEnvironment" : "MissingProfile",
                                     {"CORVUS_DDS_TEST_CHILD=" + role, env});
     ASSERT_GT(child, 0);
-    const std::optional<int> status = wait_child(child, 10s);
+    const std::optional<int> status = ctest::wait_status(child, 10s);
     if (!status) ::kill(child, SIGKILL);
     ASSERT_TRUE(status.has_value());
     EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0) << "child status " << *status;
@@ -901,7 +871,7 @@ TEST(DdsShutdown, SigtermShutsANodeDownCleanly) {
     const bool up = monitor.wait_for("sigterm_node", true, 10s);
     if (up) child_files = shm_files_used_by(std::to_string(child));
     ASSERT_EQ(::kill(child, SIGTERM), 0);
-    const std::optional<int> status = wait_child(child, 5s);
+    const std::optional<int> status = ctest::wait_status(child, 5s);
     if (!status) ::kill(child, SIGKILL);
     ASSERT_TRUE(up);
     ASSERT_TRUE(status.has_value()) << "no exit within 5 s of SIGTERM";

@@ -6,10 +6,7 @@
 // This file owns DDS domain ids 182..185: 182 for the QoS checks, 183..185 one per choice for the
 // exchanges. Children run DdsTransportChild.Echo (skipped unless CORVUS_DDS_TRANSPORT_CHILD is
 // set).
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -25,7 +22,6 @@
 #include <sstream>
 #include <string>
 #include <string_view>
-#include <thread>
 #include <vector>
 
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
@@ -36,14 +32,14 @@
 #include "nodes/dds/shm_cleanup.hpp"
 #include "nodes/dds/topics.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
-
-extern char** environ;
+#include "tests/support/process_helpers.hpp"
 
 namespace {
 
 using namespace std::chrono_literals;
 namespace cdds = corvus::dds;
 namespace msg = corvus::msg;
+namespace ctest = corvus::test;
 namespace fdds = eprosima::fastdds::dds;
 using eprosima::fastdds::rtps::SharedMemTransportDescriptor;
 using eprosima::fastdds::rtps::UDPv4TransportDescriptor;
@@ -210,39 +206,11 @@ bool is_port_file(std::string_view file, std::uint32_t port) {
          (file.size() == stem.size() || file[stem.size()] == '_');
 }
 
-// This binary as a child running DdsTransportChild.Echo for `choice`; its stdout (gtest's banner)
-// goes to /dev/null, its stderr (failures) stays.
+// This binary as a child running DdsTransportChild.Echo for `choice` (its stdout, gtest's banner,
+// to /dev/null, its stderr, failures, stays).
 pid_t spawn_echo_child(cdds::Transports choice) {
-  std::vector<std::string> env;
-  for (char** e = environ; *e != nullptr; ++e) env.emplace_back(*e);
-  env.push_back(std::string(kChildEnv) + "=" + std::string(cdds::transports_name(choice)));
-  std::vector<char*> envp;
-  for (auto& s : env) envp.push_back(s.data());
-  envp.push_back(nullptr);
-  std::string exe = "/proc/self/exe";
-  std::string filter = "--gtest_filter=DdsTransportChild.Echo";
-  std::vector<char*> argv = {exe.data(), filter.data(), nullptr};
-  posix_spawn_file_actions_t actions;
-  ::posix_spawn_file_actions_init(&actions);
-  ::posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-  pid_t pid = -1;
-  const int rc = ::posix_spawn(&pid, exe.c_str(), &actions, nullptr, argv.data(), envp.data());
-  ::posix_spawn_file_actions_destroy(&actions);
-  return rc == 0 ? pid : -1;
-}
-
-// The child's wait status, or nullopt (and the child killed) after `timeout`.
-std::optional<int> reap(pid_t pid, std::chrono::milliseconds timeout) {
-  const auto end = std::chrono::steady_clock::now() + timeout;
-  while (std::chrono::steady_clock::now() < end) {
-    int status = 0;
-    if (::waitpid(pid, &status, WNOHANG) == pid) return status;
-    std::this_thread::sleep_for(10ms);
-  }
-  ::kill(pid, SIGKILL);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
-  return std::nullopt;
+  return ctest::spawn_self("DdsTransportChild.Echo", {std::string(kChildEnv) + "=" +
+                                                      std::string(cdds::transports_name(choice))});
 }
 
 // Child: takes one /sim/clock from the parent and answers with /fsw/config of the same step.
@@ -302,7 +270,7 @@ TEST(DdsTransports, TwoProcessesExchangeASampleOverEachChoice) {
       ASSERT_TRUE(config_reader.take(config));
       EXPECT_EQ(config.header().step(), 4242);
       EXPECT_EQ(config.header().source().to_string(), "echo_child");
-      const std::optional<int> status = reap(child, 30s);
+      const std::optional<int> status = ctest::wait_status(child, 30s, ctest::OnTimeout::kill);
       ASSERT_TRUE(status.has_value()) << "child did not exit";
       EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 0);
 

@@ -14,10 +14,7 @@
 // The references are independent of the graph's own accounting: the scenario (number of steps),
 // what this test's readers saw on /sim/science, /shield/command and /fsw/config, and the pid it
 // killed. This file owns DDS domain ids 210 and 211.
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -45,14 +42,16 @@
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
-
-extern char** environ;
+#include "tests/support/process_helpers.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
 namespace cdds = corvus::dds;
 namespace msg = corvus::msg;
+namespace ctest = corvus::test;
+using ctest::read_file;
+using ctest::TempDir;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
@@ -79,40 +78,10 @@ constexpr std::int64_t kStepsInFlightAtKill = 2;
 
 const std::string kPolicy = std::string(CORVUS_SOURCE_DIR) + "/policy/trained/earth_imaging.yaml";
 
-fs::path bin_dir() {
-  return fs::read_symlink("/proc/self/exe").parent_path();
-}
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string templ = (fs::temp_directory_path() / "corvus_drill_XXXXXX").string();
-    if (::mkdtemp(templ.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path = templ;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-};
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 void write_file(const fs::path& p, const std::string& text) {
   std::ofstream out(p, std::ios::trunc);
   out << text;
   ASSERT_TRUE(out.good()) << p;
-}
-
-double seconds_between(Clock::time_point from, Clock::time_point to) {
-  return std::chrono::duration<double>(to - from).count();
 }
 
 // Between two writers' source timestamps (ns, the host's clock): when the sim published a
@@ -160,89 +129,16 @@ pid_t find_child(pid_t parent, const std::string& comm) {
 }
 
 // `corvus launch FILE --summary SUMMARY` on `domain`, its stdout and stderr in `log`. The
-// destructor never leaves it running: SIGINT, then SIGKILL, to the launcher's pid only.
-class Launch {
- public:
-  Launch(const fs::path& file, const fs::path& summary, const fs::path& log, int domain) {
-    const std::string corvus = (bin_dir() / "corvus").string();
-    std::vector<std::string> args = {corvus, "launch", file.string(), "--summary",
-                                     summary.string()};
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    std::vector<std::string> env_store;
-    for (char** e = environ; *e != nullptr; ++e) {
-      const std::string entry(*e);
-      if (entry.rfind("CORVUS_DOMAIN_ID=", 0) == 0 || entry.rfind("CORVUS_NODE_PATH=", 0) == 0)
-        continue;
-      env_store.push_back(entry);
-    }
-    env_store.push_back("CORVUS_DOMAIN_ID=" + std::to_string(domain));
-    std::vector<char*> envp;
-    for (auto& e : env_store) envp.push_back(e.data());
-    envp.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    ::posix_spawn_file_actions_init(&actions);
-    ::posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
-                                       O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
-    start_ = Clock::now();
-    const int rc =
-        ::posix_spawn(&pid_, corvus.c_str(), &actions, nullptr, argv.data(), envp.data());
-    ::posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) {
-      pid_ = -1;
-      ADD_FAILURE() << "posix_spawn " << corvus << ": " << std::strerror(rc);
-    }
-  }
-  ~Launch() {
-    if (pid_ > 0 && !exit_code_) (void)wait(0s);
-  }
-  Launch(const Launch&) = delete;
-  Launch& operator=(const Launch&) = delete;
-
-  pid_t pid() const { return pid_; }
-  bool timed_out() const { return timed_out_; }
-  double wall_s() const { return wall_s_; }
-
-  // The launcher's exit code (128 + N if killed by signal N); after `timeout`, SIGINT, and
-  // SIGKILL 10 s later.
-  int wait(std::chrono::seconds timeout) {
-    if (exit_code_) return *exit_code_;
-    if (pid_ <= 0) return -1;
-    int status = 0;
-    bool interrupted = false;
-    bool killed = false;
-    while (true) {
-      const pid_t w = ::waitpid(pid_, &status, WNOHANG);
-      if (w == pid_) break;
-      if (w < 0 && errno != EINTR) {
-        ADD_FAILURE() << "waitpid: " << std::strerror(errno);
-        return -1;
-      }
-      const auto elapsed = Clock::now() - start_;
-      if (!interrupted && elapsed > timeout) {
-        timed_out_ = true;
-        ::kill(pid_, SIGINT);
-        interrupted = true;
-      } else if (interrupted && !killed && elapsed > timeout + 10s) {
-        ::kill(pid_, SIGKILL);
-        killed = true;
-      }
-      std::this_thread::sleep_for(10ms);
-    }
-    wall_s_ = seconds_between(start_, Clock::now());
-    exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    return *exit_code_;
-  }
-
- private:
-  pid_t pid_ = -1;
-  Clock::time_point start_;
-  std::optional<int> exit_code_;
-  bool timed_out_ = false;
-  double wall_s_ = 0.0;
-};
+// destructor never leaves it running: SIGINT, then SIGKILL 10 s later, to the launcher's pid only.
+ctest::ChildProcess start_launch(const fs::path& file, const fs::path& summary, const fs::path& log,
+                                 int domain) {
+  ctest::Stdio stdio;
+  stdio.out = log;
+  stdio.err_to_out = true;
+  return ctest::ChildProcess(
+      {ctest::corvus_exe(), "launch", file.string(), "--summary", summary.string()},
+      ctest::domain_environment(domain, {"CORVUS_NODE_PATH"}), stdio, 10s);
+}
 
 // The drill's graph: launch_configs/earth_imaging.yaml with a short command deadline and, when
 // asked, a respawning policy. The policy starts kPolicyStartDelayS late: the sim waits for the
@@ -432,7 +328,7 @@ struct DrillRun {
 
 // Runs the drill; fatal failures leave `run.summary` / `run.report` null.
 void run_drill(bool respawn, int domain, DrillRun& run) {
-  TempDir dir;
+  TempDir dir("corvus_drill_");
   const fs::path file = dir.path / "drill.yaml";
   const fs::path summary = dir.path / "summary.json";
   const fs::path log = dir.path / "launch.log";
@@ -441,7 +337,7 @@ void run_drill(bool respawn, int domain, DrillRun& run) {
   PolicyKiller killer;
   {
     MissionObserver observer(domain, [&killer](std::int64_t step) { killer.on_clock(step); });
-    Launch launch(file, summary, log, domain);
+    ctest::ChildProcess launch = start_launch(file, summary, log, domain);
     killer.launcher = launch.pid();
     // The policy starts after its start delay; the sim waits for it (the whole chain) before
     // step 0, so the pid is known long before the kill step.
@@ -453,7 +349,7 @@ void run_drill(bool respawn, int domain, DrillRun& run) {
       }
       std::this_thread::sleep_for(5ms);
     }
-    run.exit_code = launch.wait(40s);
+    run.exit_code = launch.wait_from_start(40s);
     run.wall_s = launch.wall_s();
     run.output = read_file(log);
     ASSERT_FALSE(launch.timed_out()) << run.output;

@@ -2,21 +2,14 @@
 // `corvus launch` on a unique loopback domain, must fly the same trajectory (hash) and metrics as
 // the in-process environment for the same scenario, seed and policy (issue 4, "Parity"). A rogue
 // publisher of malformed commands must be rejected without changing the mission.
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <atomic>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -29,12 +22,15 @@
 #include "policy/eval/earth_imaging_eval.hpp"
 #include "policy/eval/network_policy.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
-
-extern char** environ;
+#include "tests/support/process_helpers.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+namespace ctest = corvus::test;
+using ctest::read_file;
+using ctest::RunResult;
+using ctest::TempDir;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
@@ -47,93 +43,17 @@ const std::string kLaunchFile =
     std::string(CORVUS_SOURCE_DIR) + "/launch_configs/earth_imaging.yaml";
 const std::string kPolicy = std::string(CORVUS_SOURCE_DIR) + "/policy/trained/earth_imaging.yaml";
 
-fs::path bin_dir() {
-  return fs::read_symlink("/proc/self/exe").parent_path();
-}
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string templ = (fs::temp_directory_path() / "corvus_graph_XXXXXX").string();
-    if (::mkdtemp(templ.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path = templ;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-};
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-struct RunResult {
-  int exit_code = -1;
-  double wall_s = 0.0;
-  bool timed_out = false;
-};
-
 // Runs `corvus launch FILE --summary SUMMARY` on `domain` with its output in `log`; bounded by
 // `timeout` (then SIGINT, and SIGKILL 10 s later, to the launcher's pid only).
 RunResult run_launch(int domain, const fs::path& summary, const fs::path& log,
                      std::chrono::seconds timeout, const std::vector<std::string>& extra = {}) {
-  const std::string corvus = (bin_dir() / "corvus").string();
-  std::vector<std::string> args = {corvus, "launch", kLaunchFile, "--summary", summary.string()};
+  std::vector<std::string> args = {ctest::corvus_exe(), "launch", kLaunchFile, "--summary",
+                                   summary.string()};
   args.insert(args.end(), extra.begin(), extra.end());
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::vector<std::string> env_store;
-  for (char** e = environ; *e != nullptr; ++e) {
-    if (std::string(*e).rfind("CORVUS_DOMAIN_ID=", 0) == 0) continue;
-    env_store.emplace_back(*e);
-  }
-  env_store.push_back("CORVUS_DOMAIN_ID=" + std::to_string(domain));
-  std::vector<char*> envp;
-  for (auto& e : env_store) envp.push_back(e.data());
-  envp.push_back(nullptr);
-
-  posix_spawn_file_actions_t actions;
-  EXPECT_EQ(::posix_spawn_file_actions_init(&actions), 0);
-  EXPECT_EQ(::posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log.c_str(),
-                                               O_WRONLY | O_CREAT | O_TRUNC, 0644),
-            0);
-  EXPECT_EQ(::posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO), 0);
-  pid_t pid = -1;
-  const auto start = Clock::now();
-  const int rc = ::posix_spawn(&pid, corvus.c_str(), &actions, nullptr, argv.data(), envp.data());
-  ::posix_spawn_file_actions_destroy(&actions);
-  RunResult r;
-  if (rc != 0) {
-    ADD_FAILURE() << "posix_spawn " << corvus << ": " << std::strerror(rc);
-    return r;
-  }
-  int status = 0;
-  bool signalled = false;
-  while (true) {
-    const pid_t w = ::waitpid(pid, &status, WNOHANG);
-    if (w == pid) break;
-    if (w < 0) {
-      ADD_FAILURE() << "waitpid failed";
-      return r;
-    }
-    const auto elapsed = Clock::now() - start;
-    if (!signalled && elapsed > timeout) {
-      r.timed_out = true;
-      ::kill(pid, SIGINT);
-      signalled = true;
-    } else if (signalled && elapsed > timeout + 10s) {
-      ::kill(pid, SIGKILL);
-    }
-    std::this_thread::sleep_for(10ms);
-  }
-  r.wall_s = std::chrono::duration<double>(Clock::now() - start).count();
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  return r;
+  ctest::Stdio stdio;
+  stdio.out = log;
+  stdio.err_to_out = true;
+  return ctest::run(args, ctest::domain_environment(domain), stdio, timeout, 10s);
 }
 
 struct InProcess {
@@ -181,7 +101,7 @@ void expect_parity(const nlohmann::json& graph, const InProcess& ref) {
 }
 
 TEST(GraphParity, LaunchedGraphMatchesInProcessRun) {
-  TempDir dir;
+  TempDir dir("corvus_graph_");
   const fs::path summary = dir.path / "summary.json";
   const fs::path log = dir.path / "launch.log";
   const RunResult run = run_launch(kParityDomain, summary, log, 45s);
@@ -210,7 +130,7 @@ TEST(GraphParity, LaunchedGraphMatchesInProcessRun) {
 // A launch-wide scenario override reaches every node that reads the scenario (sim, policy,
 // executive): the graph flies the lunar orbit and target exactly as `corvus eval --set site=lunar`.
 TEST(GraphParity, LaunchWideScenarioOverrideReachesEveryNode) {
-  TempDir dir;
+  TempDir dir("corvus_graph_");
   const fs::path summary = dir.path / "summary.json";
   const fs::path log = dir.path / "launch.log";
   const RunResult run =
@@ -227,7 +147,7 @@ TEST(GraphParity, LaunchWideScenarioOverrideReachesEveryNode) {
 // answers in about a millisecond, so no configuration is late and the trajectory is the lockstep
 // one; the summary says how the schedule went.
 TEST(GraphParity, PacedGraphKeepsItsScheduleAndMatchesInProcessRun) {
-  TempDir dir;
+  TempDir dir("corvus_graph_");
   const fs::path summary = dir.path / "summary.json";
   const fs::path log = dir.path / "launch.log";
   const RunResult run = run_launch(kPacedDomain, summary, log, 60s, {"--pace", "3600"});
@@ -251,7 +171,7 @@ TEST(GraphParity, PacedGraphKeepsItsScheduleAndMatchesInProcessRun) {
 }
 
 TEST(GraphParity, RoguePublisherIsRejectedAndMissionUnaffected) {
-  TempDir dir;
+  TempDir dir("corvus_graph_");
   const fs::path summary = dir.path / "summary.json";
   const fs::path log = dir.path / "launch.log";
 

@@ -13,25 +13,18 @@
 // The references are the scenario (steps, decision step), the pace given, this test's own readers
 // of the graph, the mission summary and the bytes in the databases. This file owns DDS domain ids
 // 212..215.
-#include <fcntl.h>
-#include <signal.h>
-#include <spawn.h>
 #include <sqlite3.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -49,8 +42,7 @@
 #include "nodes/dds/typed_endpoint.hpp"
 #include "nodes/tools/message_value.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
-
-extern char** environ;
+#include "tests/support/process_helpers.hpp"
 
 namespace {
 
@@ -58,6 +50,9 @@ namespace fs = std::filesystem;
 namespace cdds = corvus::dds;
 namespace msg = corvus::msg;
 namespace ct = corvus::tools;
+namespace ctest = corvus::test;
+using ctest::read_file;
+using ctest::TempDir;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
@@ -72,138 +67,22 @@ constexpr double kPace = 1800.0;
 const std::string kLaunchFile =
     std::string(CORVUS_SOURCE_DIR) + "/launch_configs/earth_imaging.yaml";
 
-fs::path bin_dir() {
-  return fs::read_symlink("/proc/self/exe").parent_path();
-}
-std::string corvus_exe() {
-  return (bin_dir() / "corvus").string();
-}
-
-struct TempDir {
-  fs::path path;
-  TempDir() {
-    std::string templ = (fs::temp_directory_path() / "corvus_graph_tools_XXXXXX").string();
-    if (::mkdtemp(templ.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    path = templ;
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-};
-
-std::string read_file(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 corvus::sim::EarthImagingScenario scenario() {
   return corvus::sim::load_earth_imaging_scenario("", {});
 }
 
-// A child process of this test (`corvus ...` on `domain`), stdout and stderr to files. Never left
-// running: the destructor sends SIGINT, then SIGKILL, to its pid only.
-class Process {
- public:
-  Process(std::vector<std::string> args, int domain, fs::path out, fs::path err)
-      : out_(std::move(out)), err_(std::move(err)) {
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    std::vector<std::string> env_store;
-    for (char** e = environ; *e != nullptr; ++e) {
-      const std::string entry(*e);
-      if (entry.rfind("CORVUS_DOMAIN_ID=", 0) == 0 || entry.rfind("CORVUS_NODE_PATH=", 0) == 0)
-        continue;
-      env_store.push_back(entry);
-    }
-    env_store.push_back("CORVUS_DOMAIN_ID=" + std::to_string(domain));
-    std::vector<char*> envp;
-    for (auto& e : env_store) envp.push_back(e.data());
-    envp.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    ::posix_spawn_file_actions_init(&actions);
-    ::posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out_.c_str(),
-                                       O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_.c_str(),
-                                       O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    start_ = Clock::now();
-    const int rc =
-        ::posix_spawn(&pid_, args[0].c_str(), &actions, nullptr, argv.data(), envp.data());
-    ::posix_spawn_file_actions_destroy(&actions);
-    if (rc != 0) {
-      pid_ = -1;
-      ADD_FAILURE() << "posix_spawn " << args[0] << ": " << std::strerror(rc);
-    }
-  }
-  ~Process() {
-    if (pid_ > 0 && !exit_code_) {
-      ::kill(pid_, SIGINT);
-      (void)wait(5s);
-    }
-  }
-  Process(const Process&) = delete;
-  Process& operator=(const Process&) = delete;
-
-  void interrupt() const {
-    if (pid_ > 0 && !exit_code_) ::kill(pid_, SIGINT);
-  }
-  bool timed_out() const { return timed_out_; }
-  double wall_s() const { return wall_s_; }
-  std::string out() const { return read_file(out_); }
-  std::string err() const { return read_file(err_); }
-
-  // The exit code (128 + N if killed by signal N). If it is still running `timeout` after this
-  // call: SIGINT, and SIGKILL 5 s later.
-  int wait(std::chrono::milliseconds timeout) {
-    if (exit_code_) return *exit_code_;
-    if (pid_ <= 0) return -1;
-    const auto begin = Clock::now();
-    int status = 0;
-    bool interrupted = false;
-    bool killed = false;
-    while (true) {
-      const pid_t w = ::waitpid(pid_, &status, WNOHANG);
-      if (w == pid_) break;
-      if (w < 0 && errno != EINTR) {
-        ADD_FAILURE() << "waitpid: " << std::strerror(errno);
-        return -1;
-      }
-      const auto elapsed = Clock::now() - begin;
-      if (!interrupted && elapsed > timeout) {
-        timed_out_ = true;
-        ::kill(pid_, SIGINT);
-        interrupted = true;
-      } else if (interrupted && !killed && elapsed > timeout + 5s) {
-        ::kill(pid_, SIGKILL);
-        killed = true;
-      }
-      std::this_thread::sleep_for(10ms);
-    }
-    wall_s_ = std::chrono::duration<double>(Clock::now() - start_).count();
-    exit_code_ = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    return *exit_code_;
-  }
-
- private:
-  fs::path out_;
-  fs::path err_;
-  pid_t pid_ = -1;
-  Clock::time_point start_;
-  std::optional<int> exit_code_;
-  bool timed_out_ = false;
-  double wall_s_ = 0.0;
-};
-
-std::unique_ptr<Process> start_corvus(const std::vector<std::string>& args, int domain,
-                                      const fs::path& dir, const std::string& name) {
-  std::vector<std::string> full = {corvus_exe()};
+// `corvus ARGS` on `domain`, its stdout and stderr in DIR/NAME.out and DIR/NAME.err. Never left
+// running: the destructor sends SIGINT, then SIGKILL 5 s later, to its pid only; wait(timeout)
+// counts from the call.
+std::unique_ptr<ctest::ChildProcess> start_corvus(const std::vector<std::string>& args, int domain,
+                                                  const fs::path& dir, const std::string& name) {
+  std::vector<std::string> full = {ctest::corvus_exe()};
   full.insert(full.end(), args.begin(), args.end());
-  return std::make_unique<Process>(full, domain, dir / (name + ".out"), dir / (name + ".err"));
+  ctest::Stdio stdio;
+  stdio.out = dir / (name + ".out");
+  stdio.err = dir / (name + ".err");
+  return std::make_unique<ctest::ChildProcess>(
+      full, ctest::domain_environment(domain, {"CORVUS_NODE_PATH"}), stdio, 5s);
 }
 
 // What this test sees of the mission: the latest /sim/clock step, and every /fsw/config by step
@@ -372,7 +251,7 @@ std::map<std::string, std::uint64_t> info_counts(const std::string& info) {
 // ---- the tests ----------------------------------------------------------------------------------
 
 TEST(GraphTools, EchoAndHzOfAPacedGraph) {
-  TempDir dir;
+  TempDir dir("corvus_graph_tools_");
   const corvus::sim::EarthImagingScenario sc = scenario();
   const double expected_hz = kPace / sc.decision_step_s;
   Watcher watcher(kEchoHzDomain);
@@ -437,7 +316,7 @@ TEST(GraphTools, EchoAndHzOfAPacedGraph) {
 }
 
 TEST(GraphTools, LateJoinersGetTheScheduleAndTheLatestConfiguration) {
-  TempDir dir;
+  TempDir dir("corvus_graph_tools_");
   const corvus::sim::EarthImagingScenario sc = scenario();
   Watcher watcher(kLateJoinerDomain);
   char pace[32];
@@ -488,7 +367,7 @@ TEST(GraphTools, LateJoinersGetTheScheduleAndTheLatestConfiguration) {
 }
 
 TEST(GraphTools, RecordedMissionHasEveryTopicAndReplaysByteForByte) {
-  TempDir dir;
+  TempDir dir("corvus_graph_tools_");
   const corvus::sim::EarthImagingScenario sc = scenario();
   const std::int64_t steps = sc.episode_steps;
   const fs::path bag = dir.path / "mission";
