@@ -560,6 +560,9 @@ PlaySummary play_bag(const PlayOptions& options, const StopFn& stop) {
     if (left <= std::chrono::nanoseconds(0)) break;
     w->wait_for_readers(1, left);
   }
+  // A writer counts a reader as matched before that reader has matched the writer; a best-effort
+  // sample sent in between is lost. Let discovery settle on both sides before the first message.
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
   if (options.log != nullptr) {
     char buf[64];
     std::snprintf(buf, sizeof buf, "%g", options.rate);
