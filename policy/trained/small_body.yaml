@@ -6,7 +6,7 @@ scenario: "small_body"
 code_version: "3006952-dirty"
 steps_trained: 2000000
 seed: 1
-evaluation_score: .nan
+evaluation_score: 0.9238666666666665
 observation:
   names: ["r_sc_x", "r_sc_y", "r_sc_z", "v_sc_x", "v_sc_y", "v_sc_z", "r_target_x", "r_target_y", "r_target_z", "r_waypoint_x", "r_waypoint_y", "r_waypoint_z", "r_previous_x", "r_previous_y", "r_previous_z", "targets_imaged", "targets_downlinked", "map_6pm_south", "map_6pm_middle", "map_6pm_north", "map_2pm_south", "map_2pm_middle", "map_2pm_north", "map_10am_south", "map_10am_middle", "map_10am_north", "charge_fraction", "eclipse", "buffer_fraction", "delta_v_used", "ground_station"]
   normalization:
