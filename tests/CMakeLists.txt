@@ -15,8 +15,18 @@ foreach(src IN LISTS CORVUS_UNIT_TESTS)
   if(name MATCHES "^(topic|bag|graph_tools)_")
     target_link_libraries(${name} PRIVATE corvus_tools)
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  if(name MATCHES "^(dds|graph|topic|bag|launch)_")
+    # The DDS tests leave shared-memory port files their processes mapped: cleaned after them.
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
+                         FIXTURES_REQUIRED dds_shm)
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  endif()
 endforeach()
+add_executable(corvus_test_shm_cleanup ${CMAKE_CURRENT_SOURCE_DIR}/shm_cleanup_main.cpp)
+target_link_libraries(corvus_test_shm_cleanup PRIVATE corvus_dds)
+add_test(NAME shm.cleanup_after_dds_tests COMMAND corvus_test_shm_cleanup)
+set_tests_properties(shm.cleanup_after_dds_tests PROPERTIES FIXTURES_CLEANUP dds_shm)
 
 # Command-line refusals: a bad argument, file, key or value exits non-zero with one line naming it.
 set(CORVUS_EXE $<TARGET_FILE:corvus>)

@@ -214,6 +214,19 @@ std::vector<std::uint32_t> shm_ports_of_domain(int domain_id, int max_participan
   return ports;
 }
 
+std::set<std::string> shm_port_file_names(int domain_id) {
+  std::set<std::string> names;
+  if (domain_id < 0) return names;
+  for (const std::uint32_t port : shm_ports_of_domain(domain_id)) {
+    const std::string base = "fastrtps_port" + std::to_string(port);
+    names.insert(base);
+    names.insert(base + "_el");
+    names.insert(base + "_sl");
+    names.insert("sem." + base + "_mutex");
+  }
+  return names;
+}
+
 ShmCleanupReport clean_stale_shm_files(const ShmCleanupOptions& options) {
   ShmCleanupReport report;
   const std::string& dir = options.directory;

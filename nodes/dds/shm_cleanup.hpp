@@ -31,6 +31,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <set>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -46,6 +47,9 @@ std::vector<std::string> list_fastdds_shm_files(const std::string& directory = "
 /// The SHM port numbers of a domain's participants (user and metatraffic unicast ports of
 /// participant ids 0 .. max_participants-1, RTPS default port mapping).
 std::vector<std::uint32_t> shm_ports_of_domain(int domain_id, int max_participants = 32);
+
+/// The file names of those ports: the port, its lock files and its mutex (empty for a domain < 0).
+std::set<std::string> shm_port_file_names(int domain_id);
 
 struct ShmCleanupOptions {
   std::string directory = "/dev/shm";

@@ -31,19 +31,6 @@ std::string join_names(const std::vector<std::string>& names) {
 }
 
 // The names of the SHM port files of a domain (see dds::shm_ports_of_domain).
-std::set<std::string> domain_port_files(int domain_id) {
-  std::set<std::string> names;
-  if (domain_id < 0) return names;
-  for (const std::uint32_t port : dds::shm_ports_of_domain(domain_id)) {
-    const std::string base = "fastrtps_port" + std::to_string(port);
-    names.insert(base);
-    names.insert(base + "_el");
-    names.insert(base + "_sl");
-    names.insert("sem." + base + "_mutex");
-  }
-  return names;
-}
-
 constexpr std::chrono::milliseconds kLingerPoll{20};
 constexpr std::chrono::seconds kLingerGiveUp{2};
 
@@ -337,7 +324,7 @@ void Supervisor::reap_lingering(Clock::time_point now) {
 void Supervisor::clean_shared_memory(const std::string& after) {
   if (!options_.clean_shm) return;
   const std::set<std::string> baseline(shm_baseline_.begin(), shm_baseline_.end());
-  const std::set<std::string> ports = domain_port_files(options_.domain_id);
+  const std::set<std::string> ports = dds::shm_port_file_names(options_.domain_id);
   dds::ShmCleanupOptions opts;
   opts.directory = options_.shm_directory;
   opts.select = [&](std::string_view name) {

@@ -351,15 +351,15 @@ TEST(Supervisor, EscalatesSigintSigtermSigkillAndReapsEverything) {
   // Ignores SIGINT, dies of SIGTERM.
   NodeSpec deaf = sh_node("deaf", "trap '' INT; exec sleep 30");
   // Ignores both; its background child too (same process group).
-  NodeSpec stubborn = sh_node("stubborn", "trap '' INT TERM; sleep 30 & echo $! > " +
+  NodeSpec obstinate = sh_node("obstinate", "trap '' INT TERM; sleep 30 & echo $! > " +
                                               dir.str("child.pid") + "; wait; wait; wait");
   SupervisorOptions o;
   o.sigint_grace_s = 0.5;
   o.sigterm_grace_s = 0.5;
-  const RunResult r = supervise(dir, {mission, deaf, stubborn}, o);
+  const RunResult r = supervise(dir, {mission, deaf, obstinate}, o);
 
   const NodeOutcome& d = node(r, "deaf");
-  const NodeOutcome& s = node(r, "stubborn");
+  const NodeOutcome& s = node(r, "obstinate");
   const double stop_at = node(r, "mission").runs.at(0).end_s;
   EXPECT_EQ(d.runs.at(0).status.signal, SIGTERM);
   EXPECT_EQ(s.runs.at(0).status.signal, SIGKILL);
@@ -368,14 +368,14 @@ TEST(Supervisor, EscalatesSigintSigtermSigkillAndReapsEverything) {
   EXPECT_TRUE(d.failed);
   EXPECT_EQ(d.failure, "deaf did not stop on SIGINT within 0.5 s; killed by SIGTERM");
   EXPECT_TRUE(s.failed);
-  EXPECT_NE(s.failure.find("stubborn did not stop on SIGINT within 0.5 s; killed by SIGKILL"),
+  EXPECT_NE(s.failure.find("obstinate did not stop on SIGINT within 0.5 s; killed by SIGKILL"),
             std::string::npos)
       << s.failure;
   EXPECT_TRUE(r.outcome.mission_completed);
   EXPECT_EQ(r.outcome.exit_code, 1);
-  EXPECT_NE(r.err.find("sending SIGINT to deaf, stubborn"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("sending SIGTERM to deaf, stubborn"), std::string::npos) << r.err;
-  EXPECT_NE(r.err.find("sending SIGKILL to stubborn"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("sending SIGINT to deaf, obstinate"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("sending SIGTERM to deaf, obstinate"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("sending SIGKILL to obstinate"), std::string::npos) << r.err;
   // Everything is gone and reaped, the nodes' own children included.
   EXPECT_TRUE(process_gone(d.runs[0].pid));
   EXPECT_TRUE(process_gone(s.runs[0].pid));
