@@ -1,6 +1,7 @@
 # Node logic libraries (no DDS) and the corvus command.
 file(GLOB CORVUS_SHIELD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shield/*.cpp)
 list(REMOVE_ITEM CORVUS_SHIELD_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/shield/main.cpp)  # corvus-shield
+list(FILTER CORVUS_SHIELD_SOURCES EXCLUDE REGEX "_node\\.cpp$")  # node bodies (DDS) go with main.cpp
 add_library(corvus_shield STATIC ${CORVUS_SHIELD_SOURCES})
 target_include_directories(corvus_shield PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(corvus_shield PUBLIC corvus_sim yaml-cpp)
@@ -9,13 +10,23 @@ corvus_embed_text(corvus_shield safety_spec_text ${CORVUS_SHIELD_SPECS})
 
 file(GLOB CORVUS_EXECUTIVE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/executive/*.cpp)
 list(REMOVE_ITEM CORVUS_EXECUTIVE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/executive/main.cpp)  # corvus-executive
+list(FILTER CORVUS_EXECUTIVE_SOURCES EXCLUDE REGEX "_node\\.cpp$")  # node bodies (DDS) go with main.cpp
 add_library(corvus_executive STATIC ${CORVUS_EXECUTIVE_SOURCES})
 target_include_directories(corvus_executive PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(corvus_executive PUBLIC corvus_sim)
 
+# corvus_ground: the ground segment's contact plan (DSN windows, outages in force); logic only.
+file(GLOB CORVUS_GROUND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ground/*.cpp)
+list(REMOVE_ITEM CORVUS_GROUND_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ground/main.cpp)  # corvus-ground
+list(FILTER CORVUS_GROUND_SOURCES EXCLUDE REGEX "_node\\.cpp$")
+add_library(corvus_ground STATIC ${CORVUS_GROUND_SOURCES})
+target_include_directories(corvus_ground PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(corvus_ground PUBLIC corvus_sim)
+
 # corvus_nav: the small-body EKF (logic only, no DDS); corvus-nav's main.cpp is the node.
 file(GLOB CORVUS_NAV_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/nav/*.cpp)
 list(REMOVE_ITEM CORVUS_NAV_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/nav/main.cpp)  # corvus-nav
+list(FILTER CORVUS_NAV_SOURCES EXCLUDE REGEX "_node\\.cpp$")  # node bodies (DDS) go with main.cpp
 add_library(corvus_nav STATIC ${CORVUS_NAV_SOURCES})
 target_include_directories(corvus_nav PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(corvus_nav PUBLIC corvus_sim)
@@ -44,7 +55,7 @@ file(GLOB CORVUS_LAUNCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/la
 add_library(corvus_launch STATIC ${CORVUS_LAUNCH_SOURCES})
 target_include_directories(corvus_launch PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(corvus_launch PUBLIC corvus_sim yaml-cpp nlohmann_json::nlohmann_json
-                      PRIVATE corvus_dds)
+                      PRIVATE corvus_dds corvus_env)
 # ---- end corvus_launch
 
 # ---- corvus_tools: `corvus topic` (list, info, echo, hz) and `corvus bag` (record, info, play)
@@ -63,9 +74,11 @@ target_link_libraries(corvus_tools PUBLIC corvus_dds SQLite::SQLite3 yaml-cpp)
 file(GLOB CORVUS_GRAPH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/graph/*.cpp)
 add_library(corvus_graph STATIC ${CORVUS_GRAPH_SOURCES})
 target_include_directories(corvus_graph PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(corvus_graph PUBLIC corvus_eval corvus_dds corvus_launch)
+target_link_libraries(corvus_graph PUBLIC corvus_eval corvus_dds corvus_launch corvus_ground)
 foreach(kind sim nav policy shield executive ground)
-  add_executable(corvus-${kind} ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/main.cpp)
+  # main.cpp and the scenario bodies it dispatches to (<scenario>_node.cpp).
+  file(GLOB node_bodies CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*_node.cpp)
+  add_executable(corvus-${kind} ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/main.cpp ${node_bodies})
   target_link_libraries(corvus-${kind} PRIVATE corvus_graph)
 endforeach()
 # ---- end corvus_graph

@@ -68,6 +68,15 @@ corvus_cli_refusal(small_body_bad_observation "mdp.observation: 'psychic' is not
 corvus_cli_refusal(small_body_policy_mismatch "earth_imaging.yaml: scenario: expected 'small_body', the file has 'earth_imaging'"
                    eval --scenario small_body --episodes 1
                    --policy ${CMAKE_SOURCE_DIR}/policy/trained/earth_imaging.yaml)
+# small_body DSN outages in process (Sec. IV.D): refused before any episode runs.
+corvus_cli_refusal(small_body_bad_outage "--outage boulder:0:10: station 'boulder' is not one of: canberra, goldstone, madrid, all"
+                   eval --scenario small_body --episodes 1 --outage boulder:0:10)
+corvus_cli_refusal(small_body_bad_outage_duration "--outage madrid:249200:-5: DURATION_S '-5': expected sim seconds > 0"
+                   eval --scenario small_body --episodes 1 --outage madrid:249200:-5)
+corvus_cli_refusal(small_body_remove_window_out_of_range "--remove-window 33: expected 1..32 \\(the windows of the scenario's DSN schedule\\)"
+                   eval --scenario small_body --episodes 1 --remove-window 33)
+corvus_cli_refusal(eval_remove_window_needs_small_body "--remove-window: only for --scenario small_body"
+                   eval --episodes 1 --remove-window 3)
 
 # ---- corvus launch: the supervisor's unit tests link its library; a bad launch file is refused
 # with one line naming the file and the key, before anything starts.
@@ -133,6 +142,40 @@ corvus_cli_refusal(bag_record_no_topics "name the topics to record, or -a" bag r
 corvus_cli_refusal(bag_record_unknown_topic "unknown topic '/sim/clok'" bag record -o /nonexistent/x /sim/clok)
 corvus_cli_refusal(bag_record_exists "-o ${CMAKE_CURRENT_SOURCE_DIR}: already exists"
                    bag record -o ${CMAKE_CURRENT_SOURCE_DIR} /sim/clock)
+# corvus bag export: a bag written without DDS by bag_export_test (BagExportCli) for the refusals
+# that need one, and an export of it to stdout and to a file.
+set(BAG_EXPORT_CLI_BAG ${CMAKE_CURRENT_BINARY_DIR}/bag_export_cli/bag)
+add_test(NAME cli.bag_export_write_bag
+         COMMAND bag_export_test --gtest_filter=BagExportCli.WriteBagForCliTests)
+set_tests_properties(cli.bag_export_write_bag PROPERTIES
+                     ENVIRONMENT CORVUS_BAG_EXPORT_CLI_BAG=${BAG_EXPORT_CLI_BAG}
+                     FIXTURES_SETUP bag_export_cli_bag)
+corvus_cli_refusal(bag_export_missing
+                   "^corvus bag export: bag '/nonexistent/bag': no such directory$"
+                   bag export /nonexistent/bag --topic /sim/resources)
+corvus_cli_refusal(bag_export_unknown_topic
+                   "^corvus bag export: --topic /sim/clock: not in bag '.*/bag_export_cli/bag' \\(its topics: /sim/resources, /policy/request\\)$"
+                   bag export ${BAG_EXPORT_CLI_BAG} --topic /sim/clock)
+corvus_cli_refusal(bag_export_unknown_field
+                   "^corvus bag export: --fields header.nope: /sim/resources \\(corvus/msg/Resources\\) has no field 'header.nope'"
+                   bag export ${BAG_EXPORT_CLI_BAG} --topic /sim/resources --fields header.step,header.nope)
+corvus_cli_refusal(bag_export_unwritable
+                   "^corvus bag export: /nonexistent/dir/out.csv: cannot open for writing$"
+                   bag export ${BAG_EXPORT_CLI_BAG} --topic /sim/resources -o /nonexistent/dir/out.csv)
+corvus_cli_refusal(bag_export_no_topic "--topic is required" bag export ${BAG_EXPORT_CLI_BAG})
+add_test(NAME cli.bag_export_stdout
+         COMMAND ${CORVUS_EXE} bag export ${BAG_EXPORT_CLI_BAG} --topic /policy/request
+                 --fields header.step,probabilities,policy)
+add_test(NAME cli.bag_export_file
+         COMMAND ${CORVUS_EXE} bag export ${BAG_EXPORT_CLI_BAG} --topic /sim/resources
+                 --fields header.step,stored_data_bits -o ${CMAKE_CURRENT_BINARY_DIR}/bag_export_cli/resources.csv)
+set_tests_properties(cli.bag_export_stdout PROPERTIES PASS_REGULAR_EXPRESSION
+  "^recv_time_ns,header.step,probabilities.0,probabilities.1,probabilities.2,policy\n1001,0,0.3333333333333333,0.25,,\"ppo, \"\"v2\"\"\"\n1003,1,0.3343333333333333,0.251,0.201,ppo\n$")
+set_tests_properties(cli.bag_export_file PROPERTIES PASS_REGULAR_EXPRESSION
+  "^exported 3 messages of /sim/resources \\(3 columns\\) to .*/resources.csv\n$")
+set_tests_properties(cli.bag_export_unknown_topic cli.bag_export_unknown_field
+                     cli.bag_export_unwritable cli.bag_export_stdout
+                     cli.bag_export_file PROPERTIES FIXTURES_REQUIRED bag_export_cli_bag)
 # ---- end corvus topic / corvus bag
 
 # A repeated eval option takes its last value (scripts/run passes defaults, users override them).

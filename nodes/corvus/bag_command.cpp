@@ -1,6 +1,7 @@
-// corvus bag: record topics into a rosbag2-layout sqlite3 bag, describe it, play it back
-// (nodes/tools/bag.hpp).
+// corvus bag: record topics into a rosbag2-layout sqlite3 bag, describe it, play it back, export a
+// topic as CSV (nodes/tools/bag.hpp).
 #include <cstdio>
+#include <exception>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -8,6 +9,7 @@
 #include <vector>
 
 #include "nodes/corvus/commands.hpp"
+#include "nodes/corvus/output_file.hpp"
 #include "nodes/corvus/tool_verb.hpp"
 #include "nodes/dds/shutdown.hpp"
 #include "nodes/tools/bag.hpp"
@@ -25,11 +27,26 @@ struct BagOptions {
   std::string bag;
   double rate = 1.0;
   double wait_for_readers = 1.0;
+  std::string topic;                ///< export --topic
+  std::vector<std::string> fields;  ///< export --fields
+  std::string csv_output;           ///< export -o
 };
 
 template <class F>
 int run_verb(F&& f) {
   return run_tool_verb("bag", std::forward<F>(f));
+}
+
+// `bag export`: every failure, not only a bad argument, is one "corvus bag export: ..." line (a
+// message that does not decode, an unwritable -o: exit 1).
+template <class F>
+int run_export(F&& f) {
+  try {
+    return run_tool_verb("bag export", std::forward<F>(f));
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "corvus bag export: %s\n", e.what());
+    return 1;
+  }
 }
 
 }  // namespace
@@ -63,8 +80,35 @@ Command add_bag_command(CLI::App& app) {
       ->check(CLI::Range(0.0, 60.0))
       ->capture_default_str();
 
-  return [opts, record, info]() {
+  CLI::App* export_csv =
+      bag->add_subcommand("export", "Write one CSV row per recorded message of a topic");
+  export_csv->add_option("bag", opts->bag, "Bag directory")->required();
+  export_csv->add_option("--topic", opts->topic, "Topic to export, e.g. /sim/resources")
+      ->required();
+  export_csv
+      ->add_option("--fields", opts->fields,
+                   "Columns to keep, by dotted-path prefix, e.g. header.step,probabilities "
+                   "(default: all)")
+      ->delimiter(',');
+  export_csv->add_option("-o,--output", opts->csv_output,
+                         "CSV file to write, whole or not at all (default: stdout)");
+
+  return [opts, record, info, export_csv]() {
     const BagOptions& o = *opts;
+    if (export_csv->parsed()) {
+      return run_export([&] {
+        const tools::BagCsv csv = tools::export_bag_csv(o.bag, o.topic, o.fields);
+        if (o.csv_output.empty()) {
+          std::cout << csv.text << std::flush;
+          if (!std::cout) throw tools::ToolError("cannot write the CSV to stdout");
+          return;
+        }
+        write_file_atomically(o.csv_output, csv.text);
+        std::printf("exported %llu messages of %s (%zu columns) to %s\n",
+                    static_cast<unsigned long long>(csv.rows), o.topic.c_str(), csv.columns,
+                    o.csv_output.c_str());
+      });
+    }
     if (info->parsed()) {
       return run_verb([&] { std::cout << tools::format_bag_info(tools::read_bag(o.bag)); });
     }

@@ -1,5 +1,6 @@
 // corvus eval: fly a policy over N seeded episodes in process and report the metrics
-// (earth_imaging: seed paper 000; small_body: Tables 7-8 of seed paper 001).
+// (earth_imaging: seed paper 000; small_body: Tables 7-8 of seed paper 001, with the DSN outages
+// of Sec. IV.D in process and the Sec. IV.F probabilities by ||diag P||).
 #include <cstdio>
 #include <memory>
 #include <string>
@@ -28,6 +29,8 @@ struct EvalOptions {
   std::vector<std::string> overrides;
   std::string json;
   bool record_score = false;
+  std::vector<std::string> outages;  // small_body: STATION:START_S:DURATION_S
+  std::vector<int> remove_windows;   // small_body: 1-based windows of the prescribed schedule
 };
 
 /// Stores the mean return as the policy file's evaluation score (--record-score).
@@ -46,12 +49,22 @@ int run_small_body_eval(const EvalOptions& opts, bool policy_file) {
                                                    : shield::Shield::from_file(opts.safety_spec);
   policy::SmallBodyEnv env(setup, std::move(safety),
                            policy::SmallBodyEnvOptions{opts.shield == "on"});
+  // Sec. IV.D: the outages, checked before anything runs. --remove-window N is an outage of all
+  // stations over window N of the prescribed schedule (no outage is set on the env yet).
+  std::vector<sim::DsnOutage> outages;
+  for (const std::string& spec : opts.outages)
+    outages.push_back(policy::parse_small_body_outage(spec));
+  for (const int n : opts.remove_windows)
+    outages.push_back(policy::small_body_window_outage(env.sim().schedule(), n));
+  if (outages.size() > static_cast<std::size_t>(sim::max_dsn_outages))
+    throw config::ConfigError("--outage/--remove-window: " + std::to_string(outages.size()) +
+                              " outages, at most " + std::to_string(sim::max_dsn_outages));
   std::unique_ptr<policy::SmallBodyPolicy> pi =
       opts.policy == "random"     ? policy::make_small_body_random_policy()
       : opts.policy == "baseline" ? policy::make_small_body_baseline_policy()
                                   : policy::make_small_body_network_policy(opts.policy, env);
   policy::SmallBodyEvalResult result =
-      policy::evaluate_small_body(env, *pi, opts.episodes, opts.seed);
+      policy::evaluate_small_body(env, *pi, opts.episodes, opts.seed, outages);
   result.shield_enabled = opts.shield == "on";
   std::fputs(policy::format_small_body_summary(result).c_str(), stdout);
   if (!opts.json.empty()) {
@@ -96,12 +109,25 @@ Command add_eval_command(CLI::App& app) {
   cmd->add_option("--json", opts->json, "Write per-episode and aggregate metrics as JSON");
   cmd->add_flag("--record-score", opts->record_score,
                 "Store the mean return as the policy file's evaluation score");
+  // Both repeatable (every value applies), unlike the options above.
+  cmd->add_option("--outage", opts->outages,
+                  "small_body: DSN outage STATION:START_S:DURATION_S in every episode (STATION "
+                  "canberra, goldstone, madrid or all; sim seconds); repeatable")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cmd->add_option("--remove-window", opts->remove_windows,
+                  "small_body: remove downlink window N (1-based) of the prescribed schedule, "
+                  "all stations (Sec. IV.D removes the third); repeatable")
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
 
   return [opts]() {
     const bool policy_file = opts->policy != "random" && opts->policy != "baseline";
     if (opts->record_score && !policy_file)
       throw config::ConfigError("--record-score: needs --policy to be a policy file");
     if (opts->scenario == "small_body") return run_small_body_eval(*opts, policy_file);
+    if (!opts->outages.empty() || !opts->remove_windows.empty())
+      throw config::ConfigError(
+          std::string(opts->outages.empty() ? "--remove-window" : "--outage") +
+          ": only for --scenario small_body");
     const sim::EarthImagingScenario scenario =
         sim::load_earth_imaging_scenario(opts->scenario_file, opts->overrides);
     shield::Shield safety = opts->safety_spec.empty()

@@ -17,6 +17,7 @@
 #include "nodes/graph/earth_imaging_messages.hpp"
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/node_runtime.hpp"
+#include "nodes/graph/small_body_nodes.hpp"
 #include "policy/env/earth_imaging_setup.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
@@ -29,6 +30,7 @@ int run_executive(const launch::NodeArguments& args, graph::NodeLog& log) {
   const launch::ParameterSet& p = args.parameters;
   // Readers beyond the graph's own to wait for (the recorder of `corvus launch --record`).
   const int observers = static_cast<int>(p.unsigned_integer("observers"));
+  if (p.text("scenario") == "small_body") return graph::run_small_body_executive(args, log);
   graph::require_earth_imaging(p, "corvus-executive");
   const std::optional<executive::ImagingMode> safe_mode =
       policy::earth_imaging_mode_by_name(p.text("safe_mode"));

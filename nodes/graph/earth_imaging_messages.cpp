@@ -3,40 +3,13 @@
 #include <cmath>
 #include <cstdint>
 
+#include "nodes/graph/message_checks.hpp"
+
 namespace corvus::graph {
 namespace {
 
-bool finite(double v) {
-  return std::isfinite(v);
-}
-
-template <std::size_t N>
-bool finite(const std::array<double, N>& a) {
-  for (double v : a) {
-    if (!std::isfinite(v)) return false;
-  }
-  return true;
-}
-
-bool finite(const std::vector<double>& a) {
-  for (double v : a) {
-    if (!std::isfinite(v)) return false;
-  }
-  return true;
-}
-
-std::optional<std::string> check_header(const msg::Header& h) {
-  if (h.step() < 0) return "negative step";
-  if (h.sim_time_ns() < 0) return "negative sim_time_ns";
-  return std::nullopt;
-}
-
 std::optional<std::string> check_mode(const char* field, std::int32_t mode) {
-  if (mode < 0 || mode >= kEarthImagingModes) {
-    return std::string(field) + " " + std::to_string(mode) + " is not in 0.." +
-           std::to_string(kEarthImagingModes - 1);
-  }
-  return std::nullopt;
+  return check_index(field, mode, kEarthImagingModes);
 }
 
 std::optional<std::string> check_view(const msg::TargetView& v) {
@@ -46,15 +19,9 @@ std::optional<std::string> check_view(const msg::TargetView& v) {
   return std::nullopt;
 }
 
-std::optional<std::string> check_fraction(const char* field, double v, double max) {
-  if (!finite(v)) return std::string(field) + " is not finite";
-  if (v < 0.0 || v > max) return std::string(field) + " out of range";
-  return std::nullopt;
-}
-
 template <std::size_t N>
 void copy(const Eigen::Vector3d& from, std::array<double, N>& to) {
-  for (int i = 0; i < 3; ++i) to[i] = from[i];
+  copy_vector3(from, to);
 }
 
 }  // namespace

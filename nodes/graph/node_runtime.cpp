@@ -89,16 +89,25 @@ int run_node(std::string_view kind, int argc, char** argv,
 }
 
 void require_earth_imaging(const launch::ParameterSet& parameters, std::string_view node) {
-  const std::string scenario = parameters.text("scenario");
-  if (scenario != "earth_imaging")
-    throw config::ConfigError(std::string(node) + " --param: scenario: '" + scenario +
-                              "' is not flown by this node yet (earth_imaging only)");
+  if (parameters.text("scenario") != "earth_imaging") refuse_scenario(parameters, node);
 }
 
 sim::EarthImagingScenario load_scenario(const launch::ParameterSet& parameters) {
   const std::vector<std::string> sets =
       parameters.has("set") ? parameters.strings("set") : std::vector<std::string>{};
   return sim::load_earth_imaging_scenario("", sets);
+}
+
+policy::SmallBodySetup load_small_body_setup(const launch::ParameterSet& parameters) {
+  const std::vector<std::string> sets =
+      parameters.has("set") ? parameters.strings("set") : std::vector<std::string>{};
+  return policy::load_small_body_setup("", sets);
+}
+
+void refuse_scenario(const launch::ParameterSet& parameters, std::string_view node) {
+  throw config::ConfigError(std::string(node) + " --param: scenario: '" +
+                            parameters.text("scenario") +
+                            "' is not flown by this node yet (earth_imaging, small_body)");
 }
 
 }  // namespace corvus::graph

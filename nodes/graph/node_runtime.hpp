@@ -12,7 +12,9 @@
 #include <string>
 #include <string_view>
 
+#include "corvus/msg/sim.h"
 #include "nodes/launch/node_schema.hpp"
+#include "policy/env/small_body_setup.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
 
 namespace corvus::graph {
@@ -106,6 +108,9 @@ int drain_into(R& reader, typename R::Message& scratch, Slot<typename R::Message
   return accepted;
 }
 
+/// nullopt for a well-formed /sim/clock sample, else the reason (every scenario's nodes).
+std::optional<std::string> check_clock(const msg::Clock& m);
+
 /// Takes every /sim/clock sample waiting on `reader`: rejects malformed ones, tells the gate the
 /// step, and calls `on_clock` for each accepted sample. Returns true once a clock says the episode
 /// is done. Every node that follows the sim's clock calls this once per wake-up.
@@ -131,6 +136,13 @@ void require_earth_imaging(const launch::ParameterSet& parameters, std::string_v
 /// The earth_imaging scenario with the node's `set` overrides (the launch-wide ones reach every
 /// node that reads the scenario, so sim, policy and executive fly the same one).
 sim::EarthImagingScenario load_scenario(const launch::ParameterSet& parameters);
+
+/// The small_body setup (scenario and mdp section) with the node's `set` overrides; every
+/// small_body node loads the same one (policy/env/small_body_setup.hpp).
+policy::SmallBodySetup load_small_body_setup(const launch::ParameterSet& parameters);
+
+/// Refuses (config::ConfigError) a scenario no body of this node flies.
+[[noreturn]] void refuse_scenario(const launch::ParameterSet& parameters, std::string_view node);
 
 /// Runs a node's main: parses `argv` against the schema of `kind` and calls `body`. A bad
 /// argument or parameter (config::ConfigError) prints one line and returns 2; any other error

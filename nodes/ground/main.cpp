@@ -15,6 +15,7 @@
 #include "nodes/graph/earth_imaging_messages.hpp"
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/node_runtime.hpp"
+#include "nodes/graph/small_body_nodes.hpp"
 #include "sim/config/yaml_config.hpp"
 
 namespace corvus {
@@ -22,6 +23,7 @@ namespace {
 
 int run_ground(const launch::NodeArguments& args, graph::NodeLog& log) {
   const launch::ParameterSet& p = args.parameters;
+  if (p.text("scenario") == "small_body") return graph::run_small_body_ground(args, log);
   const std::vector<launch::Outage> outages =
       p.has("outages") ? p.outages("outages") : std::vector<launch::Outage>{};
 

@@ -84,13 +84,17 @@ std::vector<NodeKind> build_table() {
                            .executable = "corvus-nav",
                            .help = "navigation: EKF (small_body) or declared truth pass-through",
                            .parameters = {scenario_param(),
+                                          scenario_set_param(),
                                           observers_param(),
                                           {.name = "mode",
                                            .type = T::kChoice,
-                                           .default_value = "truth",
-                                           .choices = {"truth", "ekf"},
+                                           .default_value = "auto",
+                                           .choices = {"auto", "truth", "measurement", "ekf"},
                                            .help = "truth: publish what the sim knows, declared "
-                                                   "as such; ekf: Algorithm 1 of 001"}}});
+                                                   "as such; measurement: the Table 2 "
+                                                   "measurement (small_body noisy); ekf: "
+                                                   "Algorithm 1 of 001; auto: the one the "
+                                                   "scenario's observation needs"}}});
   kinds.push_back(NodeKind{
       .name = "policy",
       .executable = "corvus-policy",
@@ -107,6 +111,7 @@ std::vector<NodeKind> build_table() {
       .help = "safety-spec shield",
       .parameters = {
           scenario_param(),
+          scenario_set_param(),
           observers_param(),
           {.name = "spec", .type = T::kInputFile, .help = "safety spec replacing the built-in one"},
           {.name = "enabled", .type = T::kBoolean, .default_value = "true"}}});
@@ -129,6 +134,7 @@ std::vector<NodeKind> build_table() {
                            .executable = "corvus-ground",
                            .help = "ground contact schedule and outages",
                            .parameters = {scenario_param(),
+                                          scenario_set_param(),
                                           {.name = "outages",
                                            .type = T::kOutages,
                                            .help = "list of {station, start_s, duration_s}"}}});

@@ -13,6 +13,7 @@
 #include "nodes/graph/earth_imaging_messages.hpp"
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/node_runtime.hpp"
+#include "nodes/graph/small_body_nodes.hpp"
 #include "sim/config/yaml_config.hpp"
 
 namespace corvus {
@@ -23,10 +24,11 @@ int run_nav(const launch::NodeArguments& args, graph::NodeLog& log) {
   const launch::ParameterSet& p = args.parameters;
   // Readers beyond the graph's own to wait for (the recorder of `corvus launch --record`).
   const int observers = static_cast<int>(p.unsigned_integer("observers"));
+  if (p.text("scenario") == "small_body") return graph::run_small_body_nav(args, log);
   graph::require_earth_imaging(p, "corvus-nav");
   // earth_imaging's observation needs no estimator (000 Sec. V feeds the agent the simulator's
   // states); the EKF (nodes/nav/ekf.hpp) is small_body's.
-  if (p.text("mode") != "truth")
+  if (p.text("mode") != "truth" && p.text("mode") != "auto")
     throw config::ConfigError("corvus-nav --param: mode: '" + p.text("mode") +
                               "' is the small_body estimator; earth_imaging flies truth");
 

@@ -17,6 +17,7 @@
 #include "nodes/graph/earth_imaging_messages.hpp"
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/node_runtime.hpp"
+#include "nodes/graph/small_body_nodes.hpp"
 #include "policy/env/earth_imaging_env.hpp"
 #include "policy/env/earth_imaging_setup.hpp"
 #include "policy/network/policy_runner.hpp"
@@ -34,6 +35,7 @@ int run_policy(const launch::NodeArguments& args, graph::NodeLog& log) {
   const launch::ParameterSet& p = args.parameters;
   // Readers beyond the graph's own to wait for (the recorder of `corvus launch --record`).
   const int observers = static_cast<int>(p.unsigned_integer("observers"));
+  if (p.text("scenario") == "small_body") return graph::run_small_body_policy(args, log);
   graph::require_earth_imaging(p, "corvus-policy");
   const std::string path = p.text("policy");
   const bool deterministic = p.boolean("deterministic");

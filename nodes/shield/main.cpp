@@ -14,6 +14,7 @@
 #include "nodes/graph/earth_imaging_messages.hpp"
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/node_runtime.hpp"
+#include "nodes/graph/small_body_nodes.hpp"
 #include "nodes/shield/earth_imaging_shield_inputs.hpp"
 #include "nodes/shield/shield.hpp"
 #include "policy/env/earth_imaging_env.hpp"
@@ -27,6 +28,7 @@ int run_shield(const launch::NodeArguments& args, graph::NodeLog& log) {
   const launch::ParameterSet& p = args.parameters;
   // Readers beyond the graph's own to wait for (the recorder of `corvus launch --record`).
   const int observers = static_cast<int>(p.unsigned_integer("observers"));
+  if (p.text("scenario") == "small_body") return graph::run_small_body_shield(args, log);
   graph::require_earth_imaging(p, "corvus-shield");
   const bool enabled = p.boolean("enabled");
   const shield::Shield safety = p.has("spec") ? shield::Shield::from_file(p.text("spec"))

@@ -2,7 +2,12 @@
 // and filled by index per step, for the in-process environment and a shield node alike.
 #pragma once
 
+#include <Eigen/Core>
+#include <span>
+#include <string>
+
 #include "nodes/shield/shield.hpp"
+#include "sim/small_body/waypoints.hpp"
 
 namespace corvus::shield {
 
@@ -15,6 +20,37 @@ struct SmallBodyShieldState {
   double waypoint_polar_deg = 0.0;       ///< ψ of the current waypoint reference
   bool waypoint_change_allowed = false;  ///< the 8000-s rule lets a move act now (Sec. II.H)
 };
+
+/// The spec's view of a boundary from what the flight software holds there: resources, the ΔV
+/// used against its budget, its own position (truth, measurement or estimate) against R_ast, the
+/// waypoint reference and the 8000-s rule's clock (the last change, Sec. II.H). SmallBodyEnv and
+/// the shield node both build it here.
+SmallBodyShieldState small_body_shield_state(double charge_fraction, double buffer_fraction,
+                                             double delta_v_used_m_s, double delta_v_budget_m_s,
+                                             const Eigen::Vector3d& flight_position_hill_m,
+                                             double radius_m,
+                                             const sim::small_body::WaypointIndex& waypoint,
+                                             double last_waypoint_change_s,
+                                             double waypoint_change_interval_s, double now_s);
+
+/// The post-posed shield over an action space of `action_count` actions (at most the spec's):
+/// the spec's actions beyond it rank lowest (NaN), so they are never substituted while another is
+/// allowed; a substitute beyond the action space flies as charge (0). `preference` is empty (the
+/// request alone counts) or action_count values; `ranking` is scratch of the spec's action count.
+/// Throws std::invalid_argument unless the spec's actions begin with `action_names` in order (the
+/// spec may declare more: the navigation update) and number at most 13.
+void check_small_body_spec(const Shield& shield, std::span<const std::string> action_names);
+
+struct SmallBodyShieldDecision {
+  int action = 0;           ///< the action to fly (0..action_count-1)
+  bool overridden = false;  ///< action != the request
+  int state = -1;           ///< the abstract state classified
+};
+SmallBodyShieldDecision filter_small_body_request(const Shield& shield, int action,
+                                                  int action_count,
+                                                  std::span<const double> preference,
+                                                  const Telemetry& telemetry,
+                                                  std::span<double> ranking);
 
 class SmallBodyShieldInputs {
  public:

@@ -26,6 +26,7 @@
 #include "nodes/graph/mission_stats.hpp"
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/node_runtime.hpp"
+#include "nodes/graph/small_body_nodes.hpp"
 #include "policy/env/earth_imaging_env.hpp"
 #include "policy/env/earth_imaging_setup.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
@@ -39,6 +40,7 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
   const launch::ParameterSet& p = args.parameters;
   // Readers beyond the graph's own to wait for (the recorder of `corvus launch --record`).
   const int observers = static_cast<int>(p.unsigned_integer("observers"));
+  if (p.text("scenario") == "small_body") return graph::run_small_body_sim(args, log);
   graph::require_earth_imaging(p, "corvus-sim");
   const bool paced = p.text("mode") == "paced";
   const double rate = paced ? p.number("rate") : 0.0;

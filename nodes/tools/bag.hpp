@@ -1,5 +1,5 @@
-// `corvus bag record | info | play`: recording and replaying topics in the layout of rosbag2's
-// sqlite3 storage, so a corvus bag is a directory that ROS 2 users recognise:
+// `corvus bag record | info | play | export`: recording and replaying topics in the layout of
+// rosbag2's sqlite3 storage, so a corvus bag is a directory that ROS 2 users recognise:
 //
 //   DIR/metadata.yaml   rosbag2_bagfile_information (version 5): storage_identifier sqlite3,
 //                       duration, starting_time, message_count, topics_with_message_count,
@@ -14,6 +14,10 @@
 // `commit_interval` (200 ms), so a SIGKILL loses well under a second of data, and the file stays
 // consistent. `bag info` reads the database itself, so it works on a bag whose metadata.yaml is
 // missing (the recorder died) or stale, and says so.
+//
+// `bag export` turns one topic of a bag into CSV, decoding each payload with the generated
+// deserializer and flattening it through reflection.hpp, so a field added to an IDL struct (and
+// its reflect() table) becomes a column with no change here.
 #pragma once
 
 #include <chrono>
@@ -100,5 +104,28 @@ struct PlaySummary {
 /// writers with the topic table's QoS. ArgumentError for a bad rate, a missing bag, or a topic
 /// that is not a corvus topic of the recorded type.
 PlaySummary play_bag(const PlayOptions& options, const StopFn& stop);
+
+struct BagCsv {
+  std::string text;         ///< the CSV: header row, then one row per message, '\n'-terminated
+  std::uint64_t rows = 0;   ///< messages exported
+  std::size_t columns = 0;  ///< columns, recv_time_ns included
+};
+
+/// `corvus bag export BAG --topic T [--fields f1,f2]`: one CSV row per recorded message of `topic`,
+/// in the order `bag play` replays them (file by file, then by timestamp and insertion). Columns:
+/// recv_time_ns (the recorded reception time, ns since the Unix epoch), then one per leaf field,
+/// named by its dotted path (header.step, position_m.0, probabilities.3, landmarks.1.landmark_id).
+/// A sequence gets as many columns as its longest instance among the exported messages; a shorter
+/// one leaves those cells empty. Numbers are printed as `topic echo` prints them (format_double:
+/// shortest round trip), strings are quoted as RFC 4180 requires.
+///
+/// `fields` (empty: every column) keeps, in the order given, the columns whose path is a field or
+/// has it as a dotted prefix ("header" keeps header.step, header.sim_time_ns, header.source).
+/// ArgumentError for a missing bag, a topic that is not in the bag (the message lists the bag's
+/// topics), a topic that is not a corvus topic of the recorded type, and a field that the topic's
+/// type does not have (naming the field and the topic); ToolError for a message that does not
+/// decode or an unreadable database.
+BagCsv export_bag_csv(const std::string& bag, const std::string& topic,
+                      const std::vector<std::string>& fields = {});
 
 }  // namespace corvus::tools

@@ -87,6 +87,10 @@ void reflect(M& m, V&& v) {
   CORVUS_FIELD(attitude_sigma);
   CORVUS_FIELD(body_rate_sigma_rad_s);
   CORVUS_FIELD(line_of_sight_sigma_rad);
+  CORVUS_FIELD(frame);
+  CORVUS_FIELD(navigation_mode);
+  CORVUS_FIELD(propagated_position_m);
+  CORVUS_FIELD(propagated_velocity_m_s);
 }
 
 template <MessageOf<msg::Resources> M, class V>
@@ -131,6 +135,32 @@ void reflect(M& m, V&& v) {
   CORVUS_FIELD(preferred);
 }
 
+template <MessageOf<msg::SmallBodyScience> M, class V>
+void reflect(M& m, V&& v) {
+  CORVUS_FIELD(waypoint);
+  CORVUS_FIELD(previous_waypoint);
+  CORVUS_FIELD(waypoint_hill_m);
+  CORVUS_FIELD(previous_waypoint_hill_m);
+  CORVUS_FIELD(waypoint_change_time_s);
+  CORVUS_FIELD(nearest_target);
+  CORVUS_FIELD(nearest_target_hill_m);
+  CORVUS_FIELD(targets_imaged);
+  CORVUS_FIELD(targets_downlinked);
+  CORVUS_FIELD(map_points_collected);
+  CORVUS_FIELD(map_points_downlinked);
+  CORVUS_FIELD(map_region_fraction);
+  CORVUS_FIELD(in_eclipse);
+  CORVUS_FIELD(buffer_fraction);
+  CORVUS_FIELD(delta_v_used_m_s);
+  CORVUS_FIELD(ground_station_indicator);
+  CORVUS_FIELD(new_images);
+  CORVUS_FIELD(new_map_points);
+  CORVUS_FIELD(new_downlinked_images);
+  CORVUS_FIELD(new_downlinked_map_points);
+  CORVUS_FIELD(link_time_s);
+  CORVUS_FIELD(failed);
+}
+
 template <MessageOf<msg::Science> M, class V>
 void reflect(M& m, V&& v) {
   CORVUS_FIELD(header);
@@ -142,11 +172,13 @@ void reflect(M& m, V&& v) {
   CORVUS_FIELD(downlinked_bits);
   CORVUS_FIELD(in_downlink_window);
   CORVUS_FIELD(reward);
+  CORVUS_FIELD(small_body);
 }
 
 template <MessageOf<msg::Truth> M, class V>
 void reflect(M& m, V&& v) {
   CORVUS_FIELD(header);
+  CORVUS_FIELD(frame);
   CORVUS_FIELD(position_m);
   CORVUS_FIELD(velocity_m_s);
   CORVUS_FIELD(sigma_bn);
@@ -248,6 +280,9 @@ void reflect(M& m, V&& v) {
   CORVUS_FIELD(image_b);
   CORVUS_FIELD(matched_preference);
   CORVUS_FIELD(time_since_capture_s);
+  CORVUS_FIELD(waypoint_move);
+  CORVUS_FIELD(waypoint_changed);
+  CORVUS_FIELD(waypoint_change_time_s);
 }
 
 template <MessageOf<msg::FswConfig> M, class V>
@@ -265,6 +300,10 @@ void reflect(M& m, V&& v) {
   CORVUS_FIELD(waypoint_position_m);
   CORVUS_FIELD(delta_v_m_s);
   CORVUS_FIELD(duration_ns);
+  CORVUS_FIELD(control_on_estimate);
+  CORVUS_FIELD(control_dead_band);
+  CORVUS_FIELD(estimate_position_m);
+  CORVUS_FIELD(estimate_velocity_m_s);
   CORVUS_FIELD(record);
 }
 
@@ -277,12 +316,14 @@ void reflect(M& m, V&& v) {
   CORVUS_FIELD(end_ns);
   CORVUS_FIELD(min_elevation_rad);
   CORVUS_FIELD(data_rate_bps);
+  CORVUS_FIELD(station_mask);
 }
 
 template <MessageOf<msg::Schedule> M, class V>
 void reflect(M& m, V&& v) {
   CORVUS_FIELD(header);
   CORVUS_FIELD(revision);
+  CORVUS_FIELD(outages_applied);
   CORVUS_FIELD(windows);
 }
 

@@ -81,17 +81,7 @@ SmallBodyEnv::SmallBodyEnv(const SmallBodySetup& setup, shield::Shield shield,
   // The spec may declare more actions (the navigation update) than this action space uses; the
   // ones used must be the same, in the same order.
   const std::vector<std::string> names = small_body_action_names(mdp_.navigation_action);
-  if (shield_.action_count() < static_cast<int>(names.size()))
-    throw std::invalid_argument("small_body: the safety spec declares " +
-                                std::to_string(shield_.action_count()) + " actions, expected " +
-                                std::to_string(names.size()));
-  for (std::size_t a = 0; a < names.size(); ++a)
-    if (shield_.action_name(static_cast<int>(a)) != names[a])
-      throw std::invalid_argument("small_body: the safety spec's action " + std::to_string(a) +
-                                  " is '" + shield_.action_name(static_cast<int>(a)) +
-                                  "', expected '" + names[a] + "'");
-  if (shield_.action_count() > static_cast<int>(preference_.size()))
-    throw std::invalid_argument("small_body: the safety spec declares more than 13 actions");
+  shield::check_small_body_spec(shield_, names);  // at most 13 = preference_.size()
 }
 
 const sim::small_body::HillState& SmallBodyEnv::flight_state() const {
@@ -109,17 +99,11 @@ const sim::small_body::HillState& SmallBodyEnv::flight_state() const {
 
 shield::SmallBodyShieldState SmallBodyEnv::shield_state() const {
   const sim::SmallBodyTelemetry& tm = sim_.telemetry();
-  const double now_s = sim_.time_s();
-  shield::SmallBodyShieldState s;
-  s.charge_fraction = tm.charge_fraction;
-  s.buffer_fraction = tm.buffer_fraction;
-  s.delta_v_fraction = tm.delta_v_used_m_s / scales_.delta_v_budget_m_s;
-  s.range_radii = flight_state().head<3>().norm() / scales_.radius_m;
-  s.waypoint_polar_deg =
-      sim::small_body::waypoint_polar_angle_rad(executive_.waypoints().current()) /
-      sim::small_body::kDegToRad;
-  s.waypoint_change_allowed = executive_.waypoints().can_change(now_s);
-  return s;
+  const sim::small_body::WaypointSelector& w = executive_.waypoints();
+  return shield::small_body_shield_state(
+      tm.charge_fraction, tm.buffer_fraction, tm.delta_v_used_m_s, scales_.delta_v_budget_m_s,
+      flight_state().head<3>(), scales_.radius_m, w.current(), w.last_change_time_s(),
+      sim_.scenario().waypoint_change_interval_s, sim_.time_s());
 }
 
 void SmallBodyEnv::build_observation() {
@@ -192,16 +176,10 @@ SmallBodyStepResult SmallBodyEnv::step(int action, std::span<const double> prefe
   // another is allowed (charge always is, outside the failure state).
   int commanded = action;
   if (options_.shield_enabled) {
-    const int spec_actions = shield_.action_count();
-    std::span<const double> ranking;
-    if (!preference.empty()) {
-      for (int a = 0; a < spec_actions; ++a)
-        preference_[a] = a < n ? preference[a] : std::numeric_limits<double>::quiet_NaN();
-      ranking = std::span<const double>(preference_.data(), static_cast<std::size_t>(spec_actions));
-    }
-    const shield::Shield::Decision d = shield_.filter(action, ranking, shield_telemetry());
-    commanded = d.action < n ? d.action : 0;
-    info.shield_override = commanded != action;
+    const shield::SmallBodyShieldDecision d = shield::filter_small_body_request(
+        shield_, action, n, preference, shield_telemetry(), preference_);
+    commanded = d.action;
+    info.shield_override = d.overridden;
     info.shield_state = d.state;
   }
   info.commanded_action = commanded;

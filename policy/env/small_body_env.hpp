@@ -121,6 +121,11 @@ class SmallBodyEnv {
   /// lowest index first).
   SmallBodyStepResult step(int action, std::span<const double> preference = {});
 
+  /// DSN outages (Sec. IV.D): replaces the simulator's outage list (SmallBodySim::set_outages).
+  /// The schedule changes at once and survives reset(); the observation shows it from the next
+  /// reset() or step(). Throws std::invalid_argument as the sim does.
+  void set_outages(std::span<const sim::DsnOutage> outages) { sim_.set_outages(outages); }
+
   int action_count() const { return executive_.action_count(); }
   std::size_t observation_size() const { return small_body_observation_size(mdp_.observation); }
   std::span<const std::string_view> observation_names() const {

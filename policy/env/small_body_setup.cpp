@@ -111,6 +111,18 @@ SmallBodyObservationScales small_body_observation_scales(const sim::SmallBodySce
   return scales;
 }
 
+std::string_view small_body_navigation_mode(SmallBodyObservationVariant variant) {
+  switch (small_body_flight_state(variant)) {
+    case executive::SmallBodyFlightState::truth:
+      return "truth";
+    case executive::SmallBodyFlightState::measurement:
+      return "measurement";
+    case executive::SmallBodyFlightState::estimate:
+      return "ekf";
+  }
+  return "truth";
+}
+
 executive::SmallBodyFlightState small_body_flight_state(SmallBodyObservationVariant variant) {
   switch (variant) {
     case SmallBodyObservationVariant::truth:

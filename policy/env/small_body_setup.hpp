@@ -69,6 +69,9 @@ SmallBodyObservationScales small_body_observation_scales(const sim::SmallBodySce
 /// band) or the EKF estimate.
 executive::SmallBodyFlightState small_body_flight_state(SmallBodyObservationVariant variant);
 
+/// The navigation node's mode that serves a variant: "truth", "measurement" or "ekf".
+std::string_view small_body_navigation_mode(SmallBodyObservationVariant variant);
+
 /// The EKF of the setup: σ_u² and the step from the mdp section, R = diag(σ²) of the scenario's
 /// Table 2 white-noise sigmas (the paper does not state R; these are the measurement's own).
 nav::EkfParameters small_body_ekf_parameters(const SmallBodySetup& setup);

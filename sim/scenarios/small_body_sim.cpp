@@ -300,6 +300,11 @@ void SmallBodySim::set_outages(std::span<const DsnOutage> outages) {
     schedule_.apply_outage(outages_[i].stations, outages_[i].start_s, outages_[i].end_s);
 }
 
+void SmallBodySim::set_downlink_windows(std::span<const small_body::DownlinkWindow> windows) {
+  schedule_.set_windows(windows);
+  outage_count_ = 0;
+}
+
 void SmallBodySim::reset(const SmallBodyInitialState& initial) {
   check_waypoint(initial.waypoint);
   if (!initial.hill_state.allFinite())

@@ -169,6 +169,10 @@ class SmallBodySim {
   /// outage applied. Takes effect at once (also mid-episode) and survives reset(). Throws
   /// std::invalid_argument for more than max_dsn_outages or an outage with end ≤ start.
   void set_outages(std::span<const DsnOutage> outages);
+  /// Replaces the DSN schedule by `windows` (what the ground published, outages applied; the node
+  /// graph's sim flies that). Takes effect at once and survives reset(); set_outages() restores
+  /// the prescribed schedule. Throws as DsnSchedule::set_windows.
+  void set_downlink_windows(std::span<const small_body::DownlinkWindow> windows);
 
   const SmallBodyTelemetry& telemetry() const { return telemetry_; }
   const SmallBodyScenario& scenario() const { return scenario_; }

@@ -46,6 +46,22 @@ std::optional<DsnStationId> dsn_station_by_name(std::string_view name) {
   return std::nullopt;
 }
 
+std::optional<StationMask> dsn_stations_by_name(std::string_view name) {
+  if (equal_ignoring_case(name, "all")) return all_dsn_stations;
+  if (const auto id = dsn_station_by_name(name)) return station_bit(*id);
+  return std::nullopt;
+}
+
+std::string dsn_station_names(StationMask stations) {
+  std::string out;
+  for (int i = 0; i < dsn_station_count; ++i) {
+    if ((stations & station_bit(static_cast<DsnStationId>(i))) == 0) continue;
+    if (!out.empty()) out += ',';
+    out += dsn_stations[i].name;
+  }
+  return out;
+}
+
 AsteroidOrbitElements earth_orbit_elements() {
   AsteroidOrbitElements earth;  // Table 6's e, i, Ω, ω, f (the Earth's, see the header)
   earth.semi_major_axis_m = astronomical_unit_m;
@@ -150,6 +166,22 @@ void DsnSchedule::restore() {
     const double end = p.first_window_end_s + static_cast<double>(k) * p.period_s;
     windows_[k] = DownlinkWindow{end - p.window_duration_s, end, p.stations};
   }
+}
+
+void DsnSchedule::set_windows(std::span<const DownlinkWindow> windows) {
+  if (windows.size() > static_cast<std::size_t>(max_downlink_windows))
+    throw std::invalid_argument("dsn schedule: more than " + std::to_string(max_downlink_windows) +
+                                " windows");
+  for (std::size_t k = 0; k < windows.size(); ++k) {
+    if (!(windows[k].start_s < windows[k].end_s))
+      throw std::invalid_argument("dsn schedule: window " + std::to_string(k) +
+                                  " needs start_s < end_s");
+    if (k > 0 && windows[k].start_s < windows[k - 1].end_s)
+      throw std::invalid_argument("dsn schedule: window " + std::to_string(k) +
+                                  " starts before the previous one ends");
+  }
+  std::copy(windows.begin(), windows.end(), windows_.begin());
+  count_ = windows.size();
 }
 
 std::optional<int> DsnSchedule::window_index_at(double t_s) const {

@@ -52,6 +52,7 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string>
 #include <string_view>
 
 #include "sim/ground_target.hpp"
@@ -84,6 +85,10 @@ inline constexpr std::array<DsnStation, dsn_station_count> dsn_stations = {{
 const DsnStation& dsn_station(DsnStationId id);
 /// "Canberra", "Goldstone", "Madrid" (case-insensitive), or nullopt.
 std::optional<DsnStationId> dsn_station_by_name(std::string_view name);
+/// "all" or a station name (case-insensitive) as a station mask, or nullopt.
+std::optional<StationMask> dsn_stations_by_name(std::string_view name);
+/// The stations of a mask by name in id order, "Canberra,Goldstone,Madrid"; "" for none.
+std::string dsn_station_names(StationMask stations);
 
 /// Mean obliquity of the ecliptic at J2000, IAU 1976: 84381.448″ = 23.4392911°.
 inline constexpr double ecliptic_obliquity_j2000_rad = 84381.448 / 3600.0 * kDegToRad;
@@ -180,6 +185,11 @@ class DsnSchedule {
   int apply_outage(StationMask stations, double t0_s, double t1_s);
   /// Puts every window back as prescribed.
   void restore();
+  /// Replaces the windows by `windows` (a schedule received from the ground, e.g. /ground/
+  /// schedule: dropped windows have no station). restore() puts the prescribed ones back. Throws
+  /// std::invalid_argument for more than max_downlink_windows, a window with end <= start, or
+  /// windows out of time order (each must start at or after the previous one's end).
+  void set_windows(std::span<const DownlinkWindow> windows);
 
  private:
   DsnScheduleParameters parameters_;

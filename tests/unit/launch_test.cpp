@@ -352,7 +352,7 @@ TEST(Supervisor, EscalatesSigintSigtermSigkillAndReapsEverything) {
   NodeSpec deaf = sh_node("deaf", "trap '' INT; exec sleep 30");
   // Ignores both; its background child too (same process group).
   NodeSpec obstinate = sh_node("obstinate", "trap '' INT TERM; sleep 30 & echo $! > " +
-                                              dir.str("child.pid") + "; wait; wait; wait");
+                                                dir.str("child.pid") + "; wait; wait; wait");
   SupervisorOptions o;
   o.sigint_grace_s = 0.5;
   o.sigterm_grace_s = 0.5;
@@ -632,7 +632,7 @@ nodes:
 TEST_F(LaunchFileTest, SetOverridesTheFile) {
   LaunchOptions o = options();
   o.sets = {"nodes.sim.parameters.seed=99", "domain_id=3", "nodes.policy.respawn_max_retries=1",
-            "parameters.scenario=small_body"};
+            "parameters.scenario=small_body", "nodes.sim.parameters.set=[mdp.observation=ekf]"};
   const LaunchDescription d = load_launch_description(write_launch(kDemo), o);
   EXPECT_EQ(d.domain_id, 3);
   const std::vector<std::string> sim = params_of(d.nodes[0]);
@@ -658,6 +658,29 @@ TEST_F(LaunchFileTest, SetOverridesTheFile) {
       set_refusal("nodes.sim.parameters.seed=-1"),
       "--set nodes.sim.parameters.seed=-1: nodes.sim.parameters.seed: value -1 is outside [0, "
       "9223372036854775807]");
+  // The sim's earth_imaging overrides do not exist in small_body: refused before anything runs.
+  EXPECT_EQ(set_refusal("parameters.scenario=small_body"),
+            file +
+                ": nodes.sim.parameters.set: --set site=indian_ocean: unknown key 'site' in "
+                "small_body.yaml");
+  // small_body's navigation node must serve the observation every node flies.
+  const std::string small_body = write_launch(
+      "launch: sb\nparameters: {scenario: small_body, set: [mdp.observation=ekf_estimate]}\n"
+      "nodes:\n  nav: {node: nav, parameters: {mode: truth}}\n",
+      "sb.yaml");
+  EXPECT_THROW(
+      {
+        try {
+          (void)load_launch_description(small_body, options());
+        } catch (const config::ConfigError& e) {
+          EXPECT_EQ(std::string(e.what()),
+                    small_body +
+                        ": nodes.nav.parameters.mode: 'truth' does not serve "
+                        "mdp.observation 'ekf_estimate' (it needs 'ekf', or 'auto')");
+          throw;
+        }
+      },
+      config::ConfigError);
   EXPECT_EQ(set_refusal("parameters.scenario=mars"),
             "--set parameters.scenario=mars: parameters.scenario: 'mars' is not one of: "
             "earth_imaging, small_body, low_thrust");
@@ -735,7 +758,8 @@ TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
        "nodes.9lives: bad node name (expected a letter, then letters, digits, '_' or '-')"},
       {"  r: {node: process, parameters: {command: [sh]}}\n  n: {node: nav, parameters: {mode: "
        "dead-reckoning}}\n",
-       "nodes.n.parameters.mode: 'dead-reckoning' is not one of: truth, ekf"},
+       "nodes.n.parameters.mode: 'dead-reckoning' is not one of: auto, truth, measurement, "
+       "ekf"},
       {"  r: {node: process, parameters: {command: [sh]}}\n",
        "parameters.scenario: unknown key: no node of this launch takes it"},
       {"  - {name: sim, node: sim}\n",
@@ -903,7 +927,7 @@ TEST_F(LaunchFileTest, NodesParseWhatTheLauncherPasses) {
   const NodeArguments bare = parse_node_arguments("nav", {"--param", "scenario=low_thrust"});
   EXPECT_EQ(bare.name, "nav");
   EXPECT_FALSE(bare.domain_id.has_value());
-  EXPECT_EQ(bare.parameters.text("mode"), "truth");
+  EXPECT_EQ(bare.parameters.text("mode"), "auto");
 }
 
 TEST(NodeSchema, EveryKindIsInTheTable) {

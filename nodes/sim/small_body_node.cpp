@@ -1,0 +1,337 @@
+// corvus-sim for small_body (seed paper 001; DESIGN.md "One decision step, as data", "Time"):
+// the SmallBodySim as a node, in lockstep. Per decision step k it publishes /sim/clock,
+// /sim/measurement, /sim/resources, /sim/science and /sim/truth for k, takes /fsw/config of k,
+// applies the newest /ground/schedule (the DSN windows with the outages in force), integrates the
+// step and books it as SmallBodyEnv::step does (reward eq. 18, failure eq. 19, the 7-day horizon).
+// Without a configuration within config_deadline_s it holds the last one and says so. The final
+// boundary is published in full, so navigation reports its last estimate (the position error of
+// the last step); then /sim/clock says episode_done, the mission summary (the JSON of `corvus eval
+// --scenario small_body --episodes 1` plus the "graph" object) is written and the node exits 0.
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "nodes/corvus/output_file.hpp"
+#include "nodes/dds/heartbeat.hpp"
+#include "nodes/dds/participant.hpp"
+#include "nodes/dds/shutdown.hpp"
+#include "nodes/dds/typed_endpoint.hpp"
+#include "nodes/graph/mission_stats.hpp"
+#include "nodes/graph/node_dds.hpp"
+#include "nodes/graph/small_body_messages.hpp"
+#include "nodes/graph/small_body_nodes.hpp"
+#include "policy/env/small_body_env.hpp"
+#include "policy/eval/small_body_eval.hpp"
+#include "sim/config/yaml_config.hpp"
+
+namespace corvus::graph {
+namespace {
+using std::chrono::steady_clock;
+// Sec. II.H: at most 7 days of 1000-s navigation steps, plus the final boundary.
+constexpr int kMaxSteps = 700;
+}  // namespace
+
+int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
+  const launch::ParameterSet& p = args.parameters;
+  const int observers = static_cast<int>(p.unsigned_integer("observers"));
+  if (p.text("mode") != "lockstep")
+    throw config::ConfigError("corvus-sim --param: mode: '" + p.text("mode") +
+                              "': small_body flies lockstep only");
+  const std::uint64_t seed = p.unsigned_integer("seed");
+  const auto config_deadline = seconds(p.number("config_deadline_s"));
+  const std::string summary = p.has("summary") ? p.text("summary") : std::string();
+  const policy::SmallBodySetup setup = load_small_body_setup(p);
+  const sim::SmallBodyScenario& scenario = setup.scenario;
+  const int actions = small_body_action_count(setup);
+  const shield::Shield rules = shield::Shield::embedded("small_body");
+  const bool ekf_flight = policy::small_body_flight_state(setup.mdp.observation) ==
+                          executive::SmallBodyFlightState::estimate;
+  sim::SmallBodySim world(scenario);
+
+  dds::install_shutdown_handlers();
+  dds::Participant participant(participant_options(args));
+  dds::HeartbeatPublisher heartbeat(participant);
+  heartbeat.set_state(msg::NODE_STARTING, "waiting for the graph");
+  dds::Writer clock_w(participant, dds::topics::sim_clock);
+  dds::Writer meas_w(participant, dds::topics::sim_measurement);
+  dds::Writer res_w(participant, dds::topics::sim_resources);
+  dds::Writer sci_w(participant, dds::topics::sim_science);
+  dds::WriterOptions truth_options;
+  truth_options.qos = reliable_truth_qos();
+  dds::Writer truth_w(participant, dds::topics::sim_truth, truth_options);
+  Wakeup wake;
+  dds::Reader config_r(participant, dds::topics::fsw_config, waking<msg::FswConfig>(wake));
+  dds::Reader estimate_r(participant, dds::topics::nav_estimate,
+                         waking<msg::Estimate>(wake, deep_history_qos()));
+  dds::Reader schedule_r(participant, dds::topics::ground_schedule, waking<msg::Schedule>(wake));
+  std::mutex policy_mutex;
+  std::string policy_name = "graph";
+  bool have_policy_name = false;
+  dds::ReaderOptions<msg::Request> request_options;
+  request_options.on_sample = [&](const msg::Request& r, const auto&) {
+    std::lock_guard lock(policy_mutex);
+    if (!have_policy_name && !check_small_body_request(r, actions) && r.policy().size() > 0) {
+      policy_name = r.policy().to_string();
+      have_policy_name = true;
+    }
+  };
+  dds::Reader request_r(participant, dds::topics::policy_request, request_options);
+
+  // Start: every reader of step 0 (state streams are VOLATILE), the executive, and the ground's
+  // schedule (the DSN windows this episode flies).
+  if (!wait_for_readers(clock_w, 4 + observers, log) ||
+      !wait_for_readers(meas_w, 2 + observers, log) ||
+      !wait_for_readers(res_w, 2 + observers, log) ||
+      !wait_for_readers(sci_w, 3 + observers, log) ||
+      !wait_for_readers(truth_w, 1 + observers, log))
+    return dds::shutdown_requested() ? 0 : 1;
+  if (!wait_for_writers(config_r, 1, log) || !wait_for_writers(schedule_r, 1, log))
+    return dds::shutdown_requested() ? 0 : 1;
+  msg::Schedule schedule;
+  std::optional<std::uint32_t> revision;
+  const auto take_schedule = [&] {
+    while (schedule_r.take(schedule)) {
+      if (auto why = check_small_body_schedule(schedule)) {
+        log.reject(schedule_r.topic().name, schedule.header().step(), *why);
+        continue;
+      }
+      if (revision && *revision == schedule.revision()) continue;
+      world.set_downlink_windows(schedule_windows(schedule));
+      revision = schedule.revision();
+      log.info("flying DSN schedule revision " + std::to_string(*revision) + " (" +
+               std::to_string(schedule.outages_applied()) + " outage(s) in force)");
+    }
+  };
+  const auto schedule_until = steady_clock::now() + kMatchTimeout;
+  while (!revision && !dds::shutdown_requested() && steady_clock::now() < schedule_until) {
+    wake.wait(std::chrono::milliseconds(20));
+    take_schedule();
+  }
+  if (!revision) {
+    log.error("no /ground/schedule within " + std::to_string(kMatchTimeout.count()) + " s");
+    return dds::shutdown_requested() ? 0 : 1;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // let discovery settle
+  heartbeat.set_state(msg::NODE_RUNNING);
+  log.info("graph matched; flying seed " + std::to_string(seed));
+
+  // Episode start, as SmallBodyEnv::reset (the executive counts the start as its last waypoint
+  // change: the 8000-s rule's clock starts here).
+  const sim::SmallBodyInitialState initial = sim::draw_small_body_initial_state(scenario, seed);
+  world.reset(initial);
+  double waypoint_change_time_s = world.time_s();
+  double last_reward = 0.0;
+  bool shield_enabled = true;
+  policy::SmallBodyMetricsAccumulator metrics(seed, rules.state_count(), actions,
+                                              world.telemetry());
+
+  msg::Clock clock;
+  clock.header().source() = args.name.c_str();
+  clock.scenario() = "small_body";
+  clock.episode_seed(seed);
+  clock.last_step(-1);  // the steps last 1000-4000 s: the count is not known ahead
+  clock.time_mode(msg::TIME_MODE_LOCKSTEP);
+  msg::Measurement meas;
+  meas.header().source() = args.name.c_str();
+  msg::Resources res;
+  res.header().source() = args.name.c_str();
+  msg::Science sci;
+  sci.header().source() = args.name.c_str();
+  msg::Truth truth;
+  truth.header().source() = args.name.c_str();
+  msg::FswConfig config_msg;
+  msg::FswConfig scratch;
+  msg::Estimate estimate;
+  MissionGraphStats stats(0.0, kMaxSteps);
+  int steps = 0;
+  int missed = 0;
+  bool done = false;
+  bool in_safe_mode = false;
+
+  const auto publish_boundary = [&](bool episode_done) {
+    const sim::SmallBodyTelemetry& tm = world.telemetry();
+    clock.header().step(tm.step);
+    clock.header().sim_time_ns(tm.time_ns);
+    clock.step_duration_ns(0);
+    clock.episode_done(episode_done);
+    bool ok = true;
+    if (!episode_done) {
+      fill_small_body_measurement(tm, scenario, meas);
+      fill_small_body_resources(tm, scenario, res);
+      fill_small_body_science(tm, waypoint_change_time_s, last_reward, sci);
+      fill_small_body_truth(tm, world.trajectory_hash(), truth);
+      ok = clock_w.publish(clock) && ok;
+      ok = truth_w.publish(truth) && ok;
+      ok = meas_w.publish(meas) && ok;
+      ok = res_w.publish(res) && ok;
+      ok = sci_w.publish(sci) && ok;
+    } else {
+      ok = clock_w.publish(clock);
+    }
+    heartbeat.set_step(tm.step, tm.time_ns);
+    return ok;
+  };
+  // Waits (bounded by the deadline) for /nav/estimate of step k: the flight software's state
+  // there, for the position error of the step that ended at k (SmallBodyStepInfo).
+  const auto estimate_of = [&](std::int64_t k) -> std::optional<sim::small_body::HillState> {
+    const auto until = steady_clock::now() + config_deadline;
+    while (!dds::shutdown_requested()) {
+      while (estimate_r.take(estimate)) {
+        if (check_small_body_estimate(estimate)) continue;
+        if (estimate.header().step() == k) return estimate_hill_state(estimate);
+      }
+      if (steady_clock::now() >= until) return std::nullopt;
+      wake.wait(std::chrono::milliseconds(5));
+    }
+    return std::nullopt;
+  };
+  const auto take_config = [&](std::int64_t k) {
+    bool got = false;
+    while (config_r.take(scratch)) {
+      const std::int64_t s = scratch.header().step();
+      if (auto why = check_small_body_config(scratch, actions)) {
+        log.reject(config_r.topic().name, s, *why);
+      } else if (s < k) {
+        stats.config_late();
+        log.reject(config_r.topic().name, s, "late: step already flown");
+      } else if (s > k) {
+        log.reject(config_r.topic().name, s,
+                   "not the step being flown (" + std::to_string(k) + ")");
+      } else {
+        config_msg = scratch;
+        got = true;
+      }
+    }
+    return got;
+  };
+
+  // Before any configuration arrives the held one is the safe mode's: charge on the waypoint.
+  sim::small_body::WaypointSelector start_selector(initial.waypoint, world.time_s(),
+                                                   scenario.waypoint_change_interval_s);
+  sim::SmallBodyConfiguration held = sim::small_body_configuration(
+      scenario, sim::small_body::SmallBodyAction::charge, start_selector, world.time_s());
+  policy::SmallBodyStepInfo info;
+  sim::SmallBodyTelemetry after;  // the boundary a step ended on, until its estimate arrives
+  bool pending = false;
+
+  const auto wall_start = steady_clock::now();
+  while (true) {
+    const std::int64_t k = world.telemetry().step;
+    if (!publish_boundary(false)) log.error("publishing step " + std::to_string(k) + " failed");
+    const auto published = steady_clock::now();
+    if (pending) {
+      // The step that ended at k is booked with the flight software's state at k.
+      const auto x = estimate_of(k);
+      info.position_error_m = x ? (x->head<3>() - after.hill_state.head<3>()).norm() : std::nan("");
+      metrics.add(info, after);
+      pending = false;
+    }
+    if (done || steps >= kMaxSteps) break;
+    bool have = false;
+    const auto deadline = published + config_deadline;
+    while (!have && !dds::shutdown_requested() && steady_clock::now() < deadline) {
+      wake.wait(std::chrono::milliseconds(20));
+      have = take_config(k);
+    }
+    if (dds::shutdown_requested()) {
+      log.info("shutdown requested at step " + std::to_string(k) + "; no summary written");
+      return 0;
+    }
+    take_schedule();  // an outage announced meanwhile takes effect from this step
+    info = policy::SmallBodyStepInfo{};
+    info.step = k;
+    sim::SmallBodyConfiguration config;
+    if (have) {
+      stats.config_received(k,
+                            std::chrono::duration<double>(steady_clock::now() - published).count(),
+                            config_msg.safe_mode());
+      if (config_msg.safe_mode() != in_safe_mode) {
+        in_safe_mode = config_msg.safe_mode();
+        log.info(std::string(in_safe_mode ? "the executive is in its safe mode"
+                                          : "the executive left its safe mode") +
+                 " at step " + std::to_string(k));
+      }
+      config = to_small_body_configuration(config_msg);
+      const msg::ExecutiveRecord& r = config_msg.record();
+      info.requested_action = r.requested_mode();
+      info.commanded_action = r.commanded_mode();
+      info.shield_override = r.overridden();
+      info.shield_state = r.shield_state();
+      info.waypoint_move = r.waypoint_move();
+      info.waypoint_changed = r.waypoint_changed();
+      waypoint_change_time_s = r.waypoint_change_time_s();
+      if (k == 0) shield_enabled = r.shield_state() >= 0 || config_msg.safe_mode();
+    } else {
+      ++missed;
+      stats.config_missing(k);
+      log.error("no /fsw/config for step " + std::to_string(k) + " within " +
+                std::to_string(p.number("config_deadline_s")) +
+                " s; holding the last configuration");
+      heartbeat.set_state(msg::NODE_SAFE_MODE, "no /fsw/config: holding the last configuration");
+      config = held;
+      info.requested_action = info.commanded_action = held.mode;
+    }
+    held = config;
+    info.duration_s = config.duration_s;
+    world.advance(config);
+    ++steps;
+    // SmallBodyEnv::step, items 4-5.
+    const sim::SmallBodyTelemetry& tm = world.telemetry();
+    info.navigation_update =
+        ekf_flight && (setup.mdp.navigation_action ? tm.navigation_measurement : true);
+    info.new_images = tm.new_images;
+    info.new_map_points = tm.new_map_points;
+    info.new_downlinked_images = tm.new_downlinked_images;
+    info.new_downlinked_map_points = tm.new_downlinked_map_points;
+    info.failure = policy::small_body_failure_cause(tm);
+    info.reward = policy::small_body_reward(info.commanded_action,
+                                            policy::small_body_reward_counts(tm), setup.mdp.reward);
+    last_reward = info.reward;
+    const bool terminated = info.failure != policy::SmallBodyFailureCause::none;
+    const bool truncated = !terminated && world.time_s() >= scenario.horizon_s - 1e-9;
+    done = terminated || truncated;
+    after = tm;
+    pending = true;
+  }
+  const double wall_s = std::chrono::duration<double>(steady_clock::now() - wall_start).count();
+  stats.finish(steps, wall_s);
+
+  // End of the episode: tell the graph, write the summary, exit.
+  if (!publish_boundary(true)) log.error("publishing the end of the episode failed");
+  policy::SmallBodyEvalResult result;
+  {
+    std::lock_guard lock(policy_mutex);
+    result.policy = policy_name;
+  }
+  result.observation =
+      std::string(policy::small_body_observation_variant_name(setup.mdp.observation));
+  result.navigation_action = setup.mdp.navigation_action;
+  result.shield_enabled = shield_enabled;
+  for (int i = 0; i < rules.state_count(); ++i) result.rule_names.push_back(rules.state_name(i));
+  result.action_names = policy::small_body_action_names(setup.mdp.navigation_action);
+  result.episodes.push_back(metrics.finish(world.trajectory_hash()));
+  char line[200];
+  std::snprintf(line, sizeof line,
+                "episode done: %d steps in %.3f s wall, return %.6g, %d missed configs, "
+                "trajectory hash %016llx",
+                steps, wall_s, result.episodes.front().episode_return, missed,
+                static_cast<unsigned long long>(world.trajectory_hash()));
+  log.info(line);
+  if (!summary.empty()) {
+    cli::write_file_atomically(summary,
+                               summary_with_graph(policy::small_body_eval_json(result), stats));
+    log.info("wrote " + summary);
+  }
+  heartbeat.set_state(msg::NODE_STOPPING, "episode done");
+  if (!clock_w.wait_for_acknowledgments(std::chrono::seconds(2)))
+    log.info("not every reader acknowledged the end of the episode");
+  return 0;
+}
+
+}  // namespace corvus::graph
