@@ -29,6 +29,10 @@
 namespace corvus::graph {
 namespace {
 
+// How long the ground takes announced outages before its first schedule (discovery of a writer
+// that already runs takes tens of ms over the loopback profile).
+constexpr std::chrono::milliseconds kLateOutageSettle{300};
+
 std::optional<ground::OutageNotice> to_notice(const msg::Outage& o, std::string& why) {
   const auto stations = sim::small_body::dsn_stations_by_name(o.station().to_string());
   if (!stations) {
@@ -108,29 +112,8 @@ int run_small_body_ground(const launch::NodeArguments& args, NodeLog& log) {
              " dropped, " + std::to_string(plan.outages_in_force()) + " outage(s) in force");
     return ok;
   };
-  for (std::size_t i = 0; i < scripted.size(); ++i)
-    if (!outage_w.publish(scripted[i])) {
-      log.error("publishing /ground/outage " + std::to_string(i + 1) + " failed");
-      return 1;
-    }
-  if (!publish_schedule()) return 1;
-  heartbeat.set_state(msg::NODE_RUNNING, "small_body DSN plan");
-
-  msg::Clock clock;
   msg::Outage outage;
-  bool done = false;
-  while (!done && !dds::shutdown_requested()) {
-    wake.wait(std::chrono::milliseconds(100));
-    while (clock_r.take(clock)) {
-      if (auto why = check_clock(clock)) {
-        log.reject(clock_r.topic().name, clock.header().step(), *why);
-        continue;
-      }
-      step = clock.header().step();
-      sim_time_ns = clock.header().sim_time_ns();
-      heartbeat.set_step(step, sim_time_ns);
-      if (clock.episode_done()) done = true;
-    }
+  const auto take_outages = [&] {
     bool changed = false;
     while (outage_r.take(outage)) {
       std::string why;
@@ -154,6 +137,39 @@ int run_small_body_ground(const launch::NodeArguments& args, NodeLog& log) {
         log.reject(outage_r.topic().name, outage.header().step(), e.what());
       }
     }
+    return changed;
+  };
+  // Outages announced before this node started (TRANSIENT_LOCAL: `corvus outage inject` run
+  // ahead of the launch) arrive as their writers match: the first revision waits for them a
+  // moment, so the episode starts on the plan they make.
+  for (const auto until = std::chrono::steady_clock::now() + kLateOutageSettle;
+       std::chrono::steady_clock::now() < until && !dds::shutdown_requested();) {
+    wake.wait(std::chrono::milliseconds(20));
+    (void)take_outages();
+  }
+  for (std::size_t i = 0; i < scripted.size(); ++i)
+    if (!outage_w.publish(scripted[i])) {
+      log.error("publishing /ground/outage " + std::to_string(i + 1) + " failed");
+      return 1;
+    }
+  if (!publish_schedule()) return 1;
+  heartbeat.set_state(msg::NODE_RUNNING, "small_body DSN plan");
+
+  msg::Clock clock;
+  bool done = false;
+  while (!done && !dds::shutdown_requested()) {
+    wake.wait(std::chrono::milliseconds(100));
+    while (clock_r.take(clock)) {
+      if (auto why = check_clock(clock)) {
+        log.reject(clock_r.topic().name, clock.header().step(), *why);
+        continue;
+      }
+      step = clock.header().step();
+      sim_time_ns = clock.header().sim_time_ns();
+      heartbeat.set_step(step, sim_time_ns);
+      if (clock.episode_done()) done = true;
+    }
+    const bool changed = take_outages();
     if (changed && !publish_schedule()) return 1;
   }
   return 0;

@@ -11,7 +11,6 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -70,18 +69,9 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
   dds::Reader estimate_r(participant, dds::topics::nav_estimate,
                          waking<msg::Estimate>(wake, deep_history_qos()));
   dds::Reader schedule_r(participant, dds::topics::ground_schedule, waking<msg::Schedule>(wake));
-  std::mutex policy_mutex;
-  std::string policy_name = "graph";
-  bool have_policy_name = false;
-  dds::ReaderOptions<msg::Request> request_options;
-  request_options.on_sample = [&](const msg::Request& r, const auto&) {
-    std::lock_guard lock(policy_mutex);
-    if (!have_policy_name && !check_small_body_request(r, actions) && r.policy().size() > 0) {
-      policy_name = r.policy().to_string();
-      have_policy_name = true;
-    }
-  };
-  dds::Reader request_r(participant, dds::topics::policy_request, request_options);
+  dds::Reader request_r(participant, dds::topics::policy_request,
+                        waking<msg::Request>(wake, deep_history_qos()));
+  std::string policy_name = "graph";  // the policy file's name, from its requests
 
   // Start: every reader of step 0 (state streams are VOLATILE), the executive, and the ground's
   // schedule (the DSN windows this episode flies).
@@ -130,6 +120,11 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
   bool shield_enabled = true;
   policy::SmallBodyMetricsAccumulator metrics(seed, rules.state_count(), actions,
                                               world.telemetry());
+  metrics.track_downlink_windows(world.schedule().windows(), scenario.horizon_s);
+  // The Sec. IV.F bins, as `corvus eval` keeps them (small_body_tracks_covariance_bins).
+  const bool covariance_bins =
+      setup.mdp.navigation_action && policy::small_body_observation_uses_ekf(setup.mdp.observation);
+  if (covariance_bins) metrics.track_covariance_bins();
 
   msg::Clock clock;
   clock.header().source() = args.name.c_str();
@@ -177,19 +172,40 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
     heartbeat.set_step(tm.step, tm.time_ns);
     return ok;
   };
-  // Waits (bounded by the deadline) for /nav/estimate of step k: the flight software's state
-  // there, for the position error of the step that ended at k (SmallBodyStepInfo).
-  const auto estimate_of = [&](std::int64_t k) -> std::optional<sim::small_body::HillState> {
-    const auto until = steady_clock::now() + config_deadline;
-    while (!dds::shutdown_requested()) {
-      while (estimate_r.take(estimate)) {
-        if (check_small_body_estimate(estimate)) continue;
-        if (estimate.header().step() == k) return estimate_hill_state(estimate);
-      }
-      if (steady_clock::now() >= until) return std::nullopt;
-      wake.wait(std::chrono::milliseconds(5));
+  // The side streams the sim books but does not fly on: /nav/estimate (the flight software's
+  // state, for the position error, and its P, for the Sec. IV.F bins) and /policy/request (the
+  // probabilities, for the Fig. 12 window means). The newest of each is kept.
+  msg::Request request;
+  std::optional<sim::small_body::HillState> estimate_state;
+  sim::small_body::HillState estimate_diag = sim::small_body::HillState::Zero();
+  std::int64_t estimate_step = -1;
+  std::int64_t request_step = -1;
+  std::vector<double> probabilities(static_cast<std::size_t>(actions), 0.0);
+  const auto take_side_streams = [&] {
+    while (estimate_r.take(estimate)) {
+      if (check_small_body_estimate(estimate) || estimate.header().step() < estimate_step) continue;
+      estimate_step = estimate.header().step();
+      estimate_state = estimate_hill_state(estimate);
+      estimate_diag = estimate_covariance_diagonal(estimate);
     }
-    return std::nullopt;
+    while (request_r.take(request)) {
+      if (check_small_body_request(request, actions) || request.header().step() < request_step)
+        continue;
+      request_step = request.header().step();
+      for (int a = 0; a < actions; ++a)
+        probabilities[static_cast<std::size_t>(a)] = request.probabilities()[a];
+      if (request.policy().size() > 0) policy_name = request.policy().to_string();
+    }
+  };
+  // Waits up to `grace` for the estimate of step k (it is published before the configuration).
+  const auto estimate_of = [&](std::int64_t k, std::chrono::nanoseconds grace) {
+    const auto until = steady_clock::now() + grace;
+    take_side_streams();
+    while (estimate_step < k && !dds::shutdown_requested() && steady_clock::now() < until) {
+      wake.wait(std::chrono::milliseconds(5));
+      take_side_streams();
+    }
+    return estimate_step == k;
   };
   const auto take_config = [&](std::int64_t k) {
     bool got = false;
@@ -221,18 +237,24 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
   bool pending = false;
 
   const auto wall_start = steady_clock::now();
+  // The position error of the step that ended at k, from the flight software's state at k.
+  const auto book_pending = [&](std::int64_t k) {
+    info.position_error_m = estimate_step == k && estimate_state
+                                ? (estimate_state->head<3>() - after.hill_state.head<3>()).norm()
+                                : std::nan("");
+    metrics.add(info, after);
+    pending = false;
+  };
   while (true) {
     const std::int64_t k = world.telemetry().step;
     if (!publish_boundary(false)) log.error("publishing step " + std::to_string(k) + " failed");
     const auto published = steady_clock::now();
-    if (pending) {
-      // The step that ended at k is booked with the flight software's state at k.
-      const auto x = estimate_of(k);
-      info.position_error_m = x ? (x->head<3>() - after.hill_state.head<3>()).norm() : std::nan("");
-      metrics.add(info, after);
-      pending = false;
+    if (done || steps >= kMaxSteps) {
+      // The final boundary: navigation's last estimate books the last step.
+      estimate_of(k, config_deadline);
+      if (pending) book_pending(k);
+      break;
     }
-    if (done || steps >= kMaxSteps) break;
     bool have = false;
     const auto deadline = published + config_deadline;
     while (!have && !dds::shutdown_requested() && steady_clock::now() < deadline) {
@@ -243,6 +265,10 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
       log.info("shutdown requested at step " + std::to_string(k) + "; no summary written");
       return 0;
     }
+    // A live navigation published step k's estimate before the configuration came.
+    estimate_of(k, have && !config_msg.safe_mode() ? std::chrono::milliseconds(200)
+                                                   : std::chrono::milliseconds(0));
+    if (pending) book_pending(k);
     take_schedule();  // an outage announced meanwhile takes effect from this step
     info = policy::SmallBodyStepInfo{};
     info.step = k;
@@ -277,6 +303,10 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
       config = held;
       info.requested_action = info.commanded_action = held.mode;
     }
+    metrics.add_decision(
+        info.requested_action,
+        request_step == k ? std::span<const double>(probabilities) : std::span<const double>(),
+        estimate_step == k ? estimate_diag.norm() : std::nan(""));
     held = config;
     info.duration_s = config.duration_s;
     world.advance(config);
@@ -305,13 +335,13 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
   // End of the episode: tell the graph, write the summary, exit.
   if (!publish_boundary(true)) log.error("publishing the end of the episode failed");
   policy::SmallBodyEvalResult result;
-  {
-    std::lock_guard lock(policy_mutex);
-    result.policy = policy_name;
-  }
+  result.policy = policy_name;
   result.observation =
       std::string(policy::small_body_observation_variant_name(setup.mdp.observation));
   result.navigation_action = setup.mdp.navigation_action;
+  result.outages = {};  // the ground's schedule is flown, not outages (it holds their effect)
+  result.probabilities = true;
+  result.covariance_bins = covariance_bins;
   result.shield_enabled = shield_enabled;
   for (int i = 0; i < rules.state_count(); ++i) result.rule_names.push_back(rules.state_name(i));
   result.action_names = policy::small_body_action_names(setup.mdp.navigation_action);
