@@ -42,6 +42,7 @@
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
+#include "tests/support/drill_helpers.hpp"
 #include "tests/support/process_helpers.hpp"
 
 namespace {
@@ -52,6 +53,7 @@ namespace msg = corvus::msg;
 namespace ctest = corvus::test;
 using ctest::read_file;
 using ctest::TempDir;
+using ctest::write_text_file;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
@@ -78,66 +80,11 @@ constexpr std::int64_t kStepsInFlightAtKill = 2;
 
 const std::string kPolicy = std::string(CORVUS_SOURCE_DIR) + "/policy/trained/earth_imaging.yaml";
 
-void write_file(const fs::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::trunc);
-  out << text;
-  ASSERT_TRUE(out.good()) << p;
-}
-
 // Between two writers' source timestamps (ns, the host's clock): when the sim published a
 // science sample and the executive its configuration, whenever this test received them (a sample
 // redelivered by the reliability protocol arrives late, but keeps its source timestamp).
 double seconds_between(std::int64_t from_ns, std::int64_t to_ns) {
   return static_cast<double>(to_ns - from_ns) * 1e-9;
-}
-
-// ---- processes ----------------------------------------------------------------------------------
-
-// `pid`'s parent and command name from /proc/<pid>/stat ("pid (comm) state ppid ..."); nullopt if
-// it is gone or a zombie.
-struct ProcStat {
-  pid_t ppid = -1;
-  std::string comm;
-};
-std::optional<ProcStat> proc_stat(pid_t pid) {
-  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
-  std::string text;
-  if (!std::getline(in, text)) return std::nullopt;
-  const std::size_t open = text.find('(');
-  const std::size_t close = text.rfind(')');
-  if (open == std::string::npos || close == std::string::npos || close < open) return std::nullopt;
-  std::istringstream rest(text.substr(close + 1));
-  char state = '?';
-  ProcStat s;
-  rest >> state >> s.ppid;
-  if (!rest || state == 'Z' || state == 'X') return std::nullopt;
-  s.comm = text.substr(open + 1, close - open - 1);
-  return s;
-}
-
-// The live child of `parent` named `comm`, or -1.
-pid_t find_child(pid_t parent, const std::string& comm) {
-  std::error_code ec;
-  for (const fs::directory_entry& e : fs::directory_iterator("/proc", ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
-    const pid_t pid = static_cast<pid_t>(std::stol(name));
-    const std::optional<ProcStat> s = proc_stat(pid);
-    if (s && s->ppid == parent && s->comm == comm) return pid;
-  }
-  return -1;
-}
-
-// `corvus launch FILE --summary SUMMARY` on `domain`, its stdout and stderr in `log`. The
-// destructor never leaves it running: SIGINT, then SIGKILL 10 s later, to the launcher's pid only.
-ctest::ChildProcess start_launch(const fs::path& file, const fs::path& summary, const fs::path& log,
-                                 int domain) {
-  ctest::Stdio stdio;
-  stdio.out = log;
-  stdio.err_to_out = true;
-  return ctest::ChildProcess(
-      {ctest::corvus_exe(), "launch", file.string(), "--summary", summary.string()},
-      ctest::domain_environment(domain, {"CORVUS_NODE_PATH"}), stdio, 10s);
 }
 
 // The drill's graph: launch_configs/earth_imaging.yaml with a short command deadline and, when
@@ -267,37 +214,6 @@ class MissionObserver {
   std::optional<cdds::Reader<msg::FswConfigPubSubType>> config_;
 };
 
-// Kills the launcher's corvus-policy child (once) when the clock passes kKillStep. The pid is
-// looked up before the mission starts (a lockstep step takes ~1.5 ms: scanning /proc from the
-// callback would let the mission run several steps past the kill step); the callback re-checks it
-// is still that child, then kills it.
-struct PolicyKiller {
-  std::atomic<pid_t> launcher{-1};
-  std::atomic<pid_t> policy{-1};
-  std::atomic<bool> armed{true};
-  std::atomic<pid_t> killed_pid{-1};
-  std::atomic<std::int64_t> kill_step{-1};
-  std::string error;  // written before kill_step is published, read after the launch
-  Clock::time_point killed_at;
-
-  void on_clock(std::int64_t step) {
-    if (step < kKillStep || !armed.exchange(false)) return;
-    pid_t pid = policy.load();
-    const std::optional<ProcStat> s = pid > 0 ? proc_stat(pid) : std::nullopt;
-    if (!s || s->ppid != launcher.load() || s->comm != "corvus-policy")
-      pid = find_child(launcher.load(), "corvus-policy");
-    if (pid <= 0) {
-      error = "no corvus-policy child of the launcher at step " + std::to_string(step);
-    } else if (::kill(pid, SIGKILL) != 0) {
-      error = std::string("kill: ") + std::strerror(errno);
-    } else {
-      killed_at = Clock::now();
-      killed_pid = pid;
-    }
-    kill_step = step;
-  }
-};
-
 // The steps flown on a safe-mode /fsw/config, as [first, last] intervals.
 std::vector<std::pair<std::int64_t, std::int64_t>> intervals_of(
     const std::map<std::int64_t, bool>& safe_by_step) {
@@ -332,23 +248,16 @@ void run_drill(bool respawn, int domain, DrillRun& run) {
   const fs::path file = dir.path / "drill.yaml";
   const fs::path summary = dir.path / "summary.json";
   const fs::path log = dir.path / "launch.log";
-  write_file(file, drill_launch_yaml(respawn));
+  write_text_file(file, drill_launch_yaml(respawn));
 
-  PolicyKiller killer;
+  ctest::NodeKiller killer("corvus-policy", kKillStep);
   {
     MissionObserver observer(domain, [&killer](std::int64_t step) { killer.on_clock(step); });
-    ctest::ChildProcess launch = start_launch(file, summary, log, domain);
+    ctest::ChildProcess launch = ctest::start_launch(file, summary, log, domain);
     killer.launcher = launch.pid();
     // The policy starts after its start delay; the sim waits for it (the whole chain) before
     // step 0, so the pid is known long before the kill step.
-    for (const auto until = Clock::now() + 10s; Clock::now() < until;) {
-      const pid_t pid = find_child(launch.pid(), "corvus-policy");
-      if (pid > 0) {
-        killer.policy = pid;
-        break;
-      }
-      std::this_thread::sleep_for(5ms);
-    }
+    killer.find(10s);
     run.exit_code = launch.wait_from_start(40s);
     run.wall_s = launch.wall_s();
     run.output = read_file(log);

@@ -1,0 +1,592 @@
+// The small_body mission through the node graph (issue 5; seed paper 001): `corvus launch` runs
+// the real sim, nav, policy, shield, executive and ground processes in lockstep on a unique
+// loopback domain.
+//   - Parity: the graph's mission equals the in-process SmallBodyEnv run of the same seed and
+//     policy (trajectory hash, return, ΔV, position error), on the truth and on the EKF.
+//   - The DSN outage drill of Sec. IV.D (launch_configs/small_body_outage.yaml: the third window
+//     removed), read back from the bags of `--record` through `corvus bag export`: the schedule
+//     drops the window, nothing is downlinked or lost in it, the buffer only grows through it,
+//     downlink resumes at the next window, the policy's probability of downlinking collapses in
+//     it (Fig. 12), and the mission equals the in-process run with the same outage.
+//   - An outage announced before the graph starts (a late-joining ground) flies as the scripted
+//   one.
+//   - The nav node killed and respawned: the executive flies its safe mode meanwhile, the new nav
+//     re-initialises its EKF from the measurement of the step it joins at (with P0), the mission
+//     completes.
+// The references are independent of the graph: the in-process environment, the prescribed DSN
+// schedule (window k = [k 86400 − 10000, k 86400) s), P0 = diag(b²/3) of Sec. II.E, and what this
+// test saw on the topics. This file owns DDS domain ids 220, 221, 222, 223, 228 and 229.
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "nodes/dds/participant.hpp"
+#include "nodes/dds/typed_endpoint.hpp"
+#include "nodes/shield/shield.hpp"
+#include "policy/env/small_body_env.hpp"
+#include "policy/env/small_body_setup.hpp"
+#include "policy/eval/small_body_eval.hpp"
+#include "tests/support/drill_helpers.hpp"
+#include "tests/support/process_helpers.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace cdds = corvus::dds;
+namespace msg = corvus::msg;
+namespace ctest = corvus::test;
+namespace policy = corvus::policy;
+using ctest::read_file;
+using ctest::TempDir;
+using namespace std::chrono_literals;
+
+constexpr int kNominalDomain = 220;
+constexpr int kOutageDomain = 221;
+constexpr int kEkfDomain = 222;
+constexpr int kLateJoinerDomain = 228;
+constexpr int kNavDrillDomain = 229;
+constexpr std::uint64_t kSeed = 1000;  // the launch files' seed
+constexpr int kDownlink = 10;          // Sec. II.H: action 10, downlink
+
+// The prescribed window k (1-based): [k 86400 − 10000, k 86400) s (Sec. II.I; the scenario's
+// dsn section).
+constexpr double window_start_s(int k) {
+  return k * 86400.0 - 10000.0;
+}
+constexpr double window_end_s(int k) {
+  return k * 86400.0;
+}
+
+const fs::path kSource = CORVUS_SOURCE_DIR;
+const std::string kPolicy = (kSource / "policy/trained/small_body.yaml").string();
+
+// ---- the in-process reference -------------------------------------------------------------------
+
+policy::SmallBodyEpisodeMetrics in_process(const std::vector<std::string>& sets,
+                                           const std::vector<corvus::sim::DsnOutage>& outages) {
+  const policy::SmallBodySetup setup = policy::load_small_body_setup("", sets);
+  policy::SmallBodyEnv env(setup, corvus::shield::Shield::embedded("small_body"), {});
+  env.set_outages(outages);
+  auto p = policy::make_small_body_network_policy(kPolicy, env);
+  return policy::run_small_body_episode(env, *p, kSeed);
+}
+
+corvus::sim::DsnOutage third_window_outage() {
+  corvus::sim::DsnOutage o;
+  o.stations = corvus::sim::small_body::all_dsn_stations;
+  o.start_s = window_start_s(3);
+  o.end_s = window_end_s(3);
+  return o;
+}
+
+// ---- the graph ----------------------------------------------------------------------------------
+
+struct Mission {
+  int exit_code = -1;
+  std::string output;
+  nlohmann::json summary;
+  nlohmann::json report;
+};
+
+Mission launch(const fs::path& file, const TempDir& dir, int domain,
+               const std::vector<std::string>& extra = {}) {
+  Mission m;
+  const fs::path summary = dir.path / "summary.json";
+  const fs::path log = dir.path / "launch.log";
+  ctest::ChildProcess child = ctest::start_launch(file, summary, log, domain, extra);
+  m.exit_code = child.wait_from_start(120s);
+  m.output = read_file(log);
+  EXPECT_FALSE(child.timed_out()) << m.output;
+  if (fs::exists(summary)) m.summary = nlohmann::json::parse(read_file(summary));
+  const fs::path report = dir.path / "summary.launch_report.json";
+  if (fs::exists(report)) m.report = nlohmann::json::parse(read_file(report));
+  return m;
+}
+
+std::string hex(std::uint64_t h) {
+  char s[24];
+  std::snprintf(s, sizeof s, "%016llx", static_cast<unsigned long long>(h));
+  return s;
+}
+
+// The graph's episode against the in-process one, field by field (both are the same
+// SmallBodyEpisodeMetrics JSON; doubles cross as the same bits).
+void expect_same_mission(const Mission& m, const policy::SmallBodyEpisodeMetrics& ref) {
+  ASSERT_EQ(m.exit_code, 0) << m.output;
+  ASSERT_TRUE(m.summary.is_object()) << m.output;
+  const nlohmann::json& e = m.summary.at("episodes").at(0);
+  EXPECT_EQ(e.at("trajectory_hash").get<std::string>(), hex(ref.trajectory_hash)) << m.output;
+  EXPECT_EQ(e.at("reward").get<double>(), ref.episode_return);
+  EXPECT_EQ(e.at("steps").get<double>(), ref.steps);
+  EXPECT_EQ(e.at("delta_v_m_s").get<double>(), ref.delta_v_m_s);
+  EXPECT_EQ(e.at("images_downlinked").get<double>(), ref.images_downlinked);
+  EXPECT_EQ(e.at("navigation_updates").get<double>(), ref.navigation_updates);
+  EXPECT_EQ(e.at("mean_position_error_m").get<double>(), ref.mean_position_error_m);
+  EXPECT_EQ(m.summary.at("graph").at("configs_missing").get<int>(), 0);
+  EXPECT_EQ(m.summary.at("graph").at("safe_mode_steps").get<int>(), 0);
+}
+
+// ---- bags through `corvus bag export` -----------------------------------------------------------
+
+// A CSV of numeric columns: header row, then one row per message.
+struct Table {
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;
+  int column(const std::string& name) const {
+    const auto it = std::find(columns.begin(), columns.end(), name);
+    return it == columns.end() ? -1 : static_cast<int>(it - columns.begin());
+  }
+  double at(std::size_t row, const std::string& name) const {
+    const int c = column(name);
+    if (c < 0) throw std::runtime_error("no column " + name);
+    return rows.at(row).at(static_cast<std::size_t>(c));
+  }
+};
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::stringstream in(line);
+  std::string cell;
+  while (std::getline(in, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.emplace_back();
+  return out;
+}
+
+// A cell as a number: booleans as 0/1, text (station names) and empty cells as NaN.
+double cell_value(const std::string& c) {
+  if (c == "true") return 1.0;
+  if (c == "false") return 0.0;
+  char* end = nullptr;
+  const double v = std::strtod(c.c_str(), &end);
+  return !c.empty() && end == c.c_str() + c.size() ? v : std::nan("");
+}
+
+Table export_topic(const fs::path& bag, const std::string& topic, const std::string& fields,
+                   const TempDir& dir) {
+  const fs::path csv =
+      dir.path / (std::to_string(std::hash<std::string>{}(bag.string() + topic)) + ".csv");
+  ctest::Stdio stdio;
+  stdio.out = dir.path / "export.log";
+  stdio.err_to_out = true;
+  const ctest::RunResult r = ctest::run({ctest::corvus_exe(), "bag", "export", bag.string(),
+                                         "--topic", topic, "--fields", fields, "-o", csv.string()},
+                                        ctest::environment(), stdio, 60s, 5s);
+  Table t;
+  EXPECT_EQ(r.exit_code, 0) << read_file(dir.path / "export.log");
+  if (r.exit_code != 0) return t;
+  std::istringstream in(read_file(csv));
+  std::string line;
+  std::getline(in, line);
+  t.columns = split(line);
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    for (const std::string& c : split(line)) row.push_back(cell_value(c));
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+// What a recorded mission says about window `k`, from its /sim/science, /sim/resources and
+// /policy/request. Boundary i (sim time t_i) reports the step (t_{i−1}, t_i] that ended there.
+struct WindowSeen {
+  double downlinked_bits = 0.0;        // over the steps that overlap the window
+  int boundaries_inside = 0;           // decision boundaries in [start, end)
+  double max_indicator_inside = -1.0;  // the sim's indicator there
+  bool stored_only_grows = true;       // across the boundaries bracketing the window
+  double stored_at_start = 0.0;        // at the last boundary at or before the start
+  double stored_at_end = 0.0;          // at the first boundary at or after the end
+  double mean_p_downlink = 0.0;        // the policy's, at the boundaries inside
+  int requests_inside = 0;
+};
+
+struct Recording {
+  Table science, resources, requests, schedule;
+};
+
+Recording read_recording(const fs::path& bag, const TempDir& dir) {
+  Recording r;
+  r.science = export_topic(bag, "/sim/science",
+                           "header.step,header.sim_time_ns,downlinked_bits,"
+                           "small_body.ground_station_indicator",
+                           dir);
+  r.resources =
+      export_topic(bag, "/sim/resources",
+                   "header.step,header.sim_time_ns,stored_data_bits,buffer_overflow", dir);
+  r.requests =
+      export_topic(bag, "/policy/request", "header.step,header.sim_time_ns,probabilities", dir);
+  // The windows' times and station masks (the station names are quoted text with commas). The
+  // plan holds the windows that start before the horizon + 24 h: 8 for the 7-day episode.
+  std::string windows = "revision";
+  for (int i = 0; i < 8; ++i)
+    windows += ",windows." + std::to_string(i) + ".start_ns,windows." + std::to_string(i) +
+               ".station_mask";
+  r.schedule = export_topic(bag, "/ground/schedule", windows, dir);
+  return r;
+}
+
+WindowSeen window_seen(const Recording& r, int k) {
+  const double start = window_start_s(k), end = window_end_s(k);
+  WindowSeen w;
+  double previous_t = -1.0;
+  for (std::size_t i = 0; i < r.science.rows.size(); ++i) {
+    const double t = r.science.at(i, "header.sim_time_ns") / 1e9;
+    if (previous_t >= 0.0 && previous_t < end && t > start)
+      w.downlinked_bits += r.science.at(i, "downlinked_bits");
+    if (t >= start && t < end) {
+      ++w.boundaries_inside;
+      w.max_indicator_inside =
+          std::max(w.max_indicator_inside, r.science.at(i, "small_body.ground_station_indicator"));
+    }
+    previous_t = t;
+  }
+  double last = -1.0;
+  bool started = false;
+  for (std::size_t i = 0; i < r.resources.rows.size(); ++i) {
+    const double t = r.resources.at(i, "header.sim_time_ns") / 1e9;
+    const double stored = r.resources.at(i, "stored_data_bits");
+    if (t <= start) {
+      w.stored_at_start = stored;
+      last = stored;
+      started = true;
+      continue;
+    }
+    if (!started) continue;
+    if (stored < last) w.stored_only_grows = false;
+    last = stored;
+    if (t >= end) {
+      w.stored_at_end = stored;
+      break;
+    }
+  }
+  const int p = r.requests.column("probabilities." + std::to_string(kDownlink));
+  for (std::size_t i = 0; i < r.requests.rows.size() && p >= 0; ++i) {
+    const double t = r.requests.at(i, "header.sim_time_ns") / 1e9;
+    if (t < start || t >= end) continue;
+    w.mean_p_downlink += r.requests.rows[i][static_cast<std::size_t>(p)];
+    ++w.requests_inside;
+  }
+  if (w.requests_inside > 0) w.mean_p_downlink /= w.requests_inside;
+  return w;
+}
+
+// The station mask of window k in the last /ground/schedule revision recorded.
+int recorded_station_mask(const Recording& r, int k) {
+  const std::size_t last = r.schedule.rows.size() - 1;
+  for (int i = 0; r.schedule.column("windows." + std::to_string(i) + ".start_ns") >= 0; ++i) {
+    const std::string w = "windows." + std::to_string(i) + ".";
+    if (r.schedule.at(last, w + "start_ns") == window_start_s(k) * 1e9)
+      return static_cast<int>(r.schedule.at(last, w + "station_mask"));
+  }
+  return -1;
+}
+
+// ---- parity -------------------------------------------------------------------------------------
+
+TEST(SmallBodyGraph, EkfMissionMatchesTheInProcessRun) {
+  TempDir dir("corvus_sb_ekf_");
+  const Mission m = launch(kSource / "launch_configs/small_body.yaml", dir, kEkfDomain,
+                           {"--set", "parameters.set=[mdp.observation=ekf_estimate]"});
+  const policy::SmallBodyEpisodeMetrics ref = in_process({"mdp.observation=ekf_estimate"}, {});
+  expect_same_mission(m, ref);
+  // The EKF ran at every boundary (Sec. IV.C) and its error is the filter's, not zero.
+  EXPECT_EQ(ref.navigation_updates, ref.steps);
+  EXPECT_GT(ref.mean_position_error_m, 0.0);
+}
+
+// ---- the outage drill ---------------------------------------------------------------------------
+
+TEST(SmallBodyGraph, OutageDrillDropsTheThirdWindowAndLosesNothing) {
+  TempDir dir("corvus_sb_outage_");
+  TempDir nominal_dir("corvus_sb_nominal_");
+  const fs::path nominal_bag = nominal_dir.path / "bag";
+  const fs::path outage_bag = dir.path / "bag";
+  const Mission nominal = launch(kSource / "launch_configs/small_body.yaml", nominal_dir,
+                                 kNominalDomain, {"--record", nominal_bag.string()});
+  const Mission outage = launch(kSource / "launch_configs/small_body_outage.yaml", dir,
+                                kOutageDomain, {"--record", outage_bag.string()});
+
+  // Parity with and without the outage.
+  const policy::SmallBodyEpisodeMetrics nominal_ref = in_process({}, {});
+  const policy::SmallBodyEpisodeMetrics outage_ref = in_process({}, {third_window_outage()});
+  expect_same_mission(nominal, nominal_ref);
+  expect_same_mission(outage, outage_ref);
+  EXPECT_NE(nominal_ref.trajectory_hash, outage_ref.trajectory_hash);
+
+  const Recording n = read_recording(nominal_bag, nominal_dir);
+  const Recording o = read_recording(outage_bag, dir);
+  ASSERT_FALSE(o.science.rows.empty());
+  ASSERT_FALSE(o.schedule.rows.empty());
+  // Every boundary was recorded (the final one included).
+  EXPECT_EQ(static_cast<int>(o.science.rows.size()), outage_ref.steps + 1);
+
+  // The schedule the policy flew on dropped the third window, and only it.
+  for (int k = 1; k <= 7; ++k) {
+    EXPECT_EQ(recorded_station_mask(n, k), 7) << "window " << k;
+    EXPECT_EQ(recorded_station_mask(o, k), k == 3 ? 0 : 7) << "window " << k;
+  }
+
+  const WindowSeen n3 = window_seen(n, 3), o3 = window_seen(o, 3), o4 = window_seen(o, 4);
+  // Nominal: the window is used. With the outage: nothing goes down in it, the indicator is the
+  // paper's zero, the buffer only grows through it, and the next window downlinks.
+  EXPECT_GT(n3.downlinked_bits, 0.0);
+  EXPECT_EQ(n3.max_indicator_inside, 1.0);
+  EXPECT_EQ(o3.downlinked_bits, 0.0);
+  ASSERT_GT(o3.boundaries_inside, 0);
+  EXPECT_EQ(o3.max_indicator_inside, 0.0);
+  EXPECT_TRUE(o3.stored_only_grows);
+  EXPECT_GE(o3.stored_at_end, o3.stored_at_start);
+  EXPECT_GT(o4.downlinked_bits, 0.0);
+  // Nothing lost: no overflow anywhere, no failure, and every downlinked product was collected.
+  for (std::size_t i = 0; i < o.resources.rows.size(); ++i)
+    EXPECT_EQ(o.resources.at(i, "buffer_overflow"), 0.0) << "boundary " << i;
+  const nlohmann::json& e = outage.summary.at("episodes").at(0);
+  EXPECT_EQ(e.at("failed").get<double>(), 0.0);
+  EXPECT_LE(e.at("images_downlinked").get<double>(), e.at("images_collected").get<double>());
+
+  // Fig. 12: inside the window the policy's downlink probability collapses once the indicator
+  // says the window is gone.
+  ASSERT_GT(n3.requests_inside, 0);
+  ASSERT_GT(o3.requests_inside, 0);
+  EXPECT_GT(n3.mean_p_downlink, 0.5) << "nominal P(downlink) in window 3";
+  EXPECT_LT(o3.mean_p_downlink, 0.05) << "P(downlink) in the removed window 3";
+}
+
+TEST(SmallBodyGraph, OutageAnnouncedBeforeTheGraphStartsIsFlown) {
+  TempDir dir("corvus_sb_late_");
+  // This test's participant announces the outage (TRANSIENT_LOCAL) before any node exists, and
+  // stays up during the mission, as `corvus outage inject` would for a graph that is not up yet.
+  cdds::ParticipantOptions po;
+  po.name = "outage_announcer";
+  po.domain_id = kLateJoinerDomain;
+  cdds::Participant participant(po);
+  cdds::Writer writer(participant, cdds::topics::ground_outage);
+  msg::Outage o;
+  o.header().source() = "test";
+  o.outage_id(4242);
+  o.station() = "all";
+  o.start_ns(static_cast<std::int64_t>(window_start_s(3)) * 1'000'000'000);
+  o.end_ns(static_cast<std::int64_t>(window_end_s(3)) * 1'000'000'000);
+  o.reason() = "announced before the launch";
+  ASSERT_TRUE(writer.publish(o));
+
+  const Mission m = launch(kSource / "launch_configs/small_body.yaml", dir, kLateJoinerDomain);
+  expect_same_mission(m, in_process({}, {third_window_outage()}));
+  EXPECT_NE(m.output.find("applied outage 4242 (all)"), std::string::npos) << m.output;
+  const nlohmann::json& w3 = m.summary.at("episodes").at(0).at("downlink_windows").at(2);
+  EXPECT_EQ(w3.at("downlinked_bits").get<double>(), 0.0);
+  EXPECT_TRUE(w3.at("stations").empty());
+}
+
+// ---- the nav node killed and respawned ----------------------------------------------------------
+
+constexpr std::int64_t kNavKillStep = 40;
+constexpr double kCommandDeadlineS = 0.3;
+
+struct EstimateSeen {
+  std::int64_t step = 0;
+  std::uint8_t kind = 0;
+  std::int64_t measurement_step = 0;
+  std::vector<double> state;
+  std::vector<double> covariance;
+  std::int64_t published_ns = 0;
+};
+
+// Readers of /sim/clock, /sim/measurement, /nav/estimate and /fsw/config on the drill's domain.
+class NavObserver {
+ public:
+  NavObserver(int domain, std::function<void(std::int64_t)> on_clock)
+      : on_clock_(std::move(on_clock)), participant_(options(domain)) {
+    cdds::QosOverrides deep;
+    deep.depth = 64;
+    cdds::ReaderOptions<msg::Clock> co;
+    co.qos = deep;
+    co.on_sample = [this](const msg::Clock& c, const auto&) {
+      if (!c.episode_done()) on_clock_(c.header().step());
+    };
+    clock_.emplace(participant_, cdds::topics::sim_clock, co);
+    cdds::ReaderOptions<msg::Measurement> mo;
+    mo.qos = deep;
+    mo.on_sample = [this](const msg::Measurement& m, const auto&) {
+      std::lock_guard lock(mutex_);
+      measured_[m.header().step()] = {m.position_m()[0],   m.position_m()[1],
+                                      m.position_m()[2],   m.velocity_m_s()[0],
+                                      m.velocity_m_s()[1], m.velocity_m_s()[2]};
+    };
+    measurement_.emplace(participant_, cdds::topics::sim_measurement, mo);
+    cdds::ReaderOptions<msg::Estimate> eo;
+    eo.qos = deep;
+    eo.on_sample = [this](const msg::Estimate& e, const eprosima::fastdds::dds::SampleInfo& info) {
+      std::lock_guard lock(mutex_);
+      estimates_.push_back({e.header().step(), e.kind(), e.measurement_step(), e.state(),
+                            e.covariance(), info.source_timestamp.to_ns()});
+    };
+    estimate_.emplace(participant_, cdds::topics::nav_estimate, eo);
+    cdds::ReaderOptions<msg::FswConfig> fo;
+    fo.qos = deep;
+    fo.on_sample = [this](const msg::FswConfig& f, const auto&) {
+      std::lock_guard lock(mutex_);
+      safe_[f.header().step()] = f.safe_mode();
+    };
+    config_.emplace(participant_, cdds::topics::fsw_config, fo);
+  }
+  ~NavObserver() {
+    config_.reset();
+    estimate_.reset();
+    measurement_.reset();
+    clock_.reset();
+  }
+  std::map<std::int64_t, std::vector<double>> measured() const {
+    std::lock_guard lock(mutex_);
+    return measured_;
+  }
+  std::vector<EstimateSeen> estimates() const {
+    std::lock_guard lock(mutex_);
+    return estimates_;
+  }
+  std::map<std::int64_t, bool> safe_by_step() const {
+    std::lock_guard lock(mutex_);
+    return safe_;
+  }
+
+ private:
+  static cdds::ParticipantOptions options(int domain) {
+    cdds::ParticipantOptions o;
+    o.name = "nav_drill_observer";
+    o.domain_id = domain;
+    return o;
+  }
+  mutable std::mutex mutex_;
+  std::map<std::int64_t, std::vector<double>> measured_;
+  std::vector<EstimateSeen> estimates_;
+  std::map<std::int64_t, bool> safe_;
+  std::function<void(std::int64_t)> on_clock_;
+  cdds::Participant participant_;
+  std::optional<cdds::Reader<msg::ClockPubSubType>> clock_;
+  std::optional<cdds::Reader<msg::MeasurementPubSubType>> measurement_;
+  std::optional<cdds::Reader<msg::EstimatePubSubType>> estimate_;
+  std::optional<cdds::Reader<msg::FswConfigPubSubType>> config_;
+};
+
+// launch_configs/small_body.yaml on the EKF, with a short command deadline and a respawning nav
+// that starts late (so that this test's observer is matched before step 0, as in the earth_imaging
+// drill: a participant that joins may learn of another only from its periodic announcement).
+std::string nav_drill_yaml() {
+  char executive[160];
+  std::snprintf(executive, sizeof executive,
+                "  executive:\n    node: executive\n    parameters: {safe_mode: charge, "
+                "command_deadline_s: %g}\n",
+                kCommandDeadlineS);
+  return std::string("launch: nav_drill\n") +
+         "parameters: {scenario: small_body, set: [mdp.observation=ekf_estimate]}\n" +
+         "shutdown: {sigint_grace_s: 3, sigterm_grace_s: 2}\n" + "nodes:\n" +
+         "  ground:\n    node: ground\n" + executive +
+         "  shield:\n    node: shield\n    parameters: {enabled: true}\n" +
+         "  policy:\n    node: policy\n    parameters: {policy: " + kPolicy +
+         ", deterministic: true}\n" +
+         "  nav:\n    node: nav\n    parameters: {mode: ekf}\n    start_delay: 3\n"
+         "    respawn: true\n    respawn_delay: 0.5\n" +
+         "  sim:\n    node: sim\n    parameters: {seed: 1000, mode: lockstep, "
+         "config_deadline_s: 5}\n    on_exit: shutdown\n";
+}
+
+TEST(SmallBodyGraph, NavKilledAndRespawnedReinitialisesTheFilter) {
+  TempDir dir("corvus_sb_nav_");
+  const fs::path file = dir.path / "nav_drill.yaml";
+  ctest::write_text_file(file, nav_drill_yaml());
+  ctest::NodeKiller killer("corvus-nav", kNavKillStep);
+  Mission m;
+  std::map<std::int64_t, std::vector<double>> measured;
+  std::vector<EstimateSeen> estimates;
+  std::map<std::int64_t, bool> safe;
+  {
+    NavObserver observer(kNavDrillDomain, [&killer](std::int64_t k) { killer.on_clock(k); });
+    const fs::path summary = dir.path / "summary.json";
+    const fs::path log = dir.path / "launch.log";
+    ctest::ChildProcess child = ctest::start_launch(file, summary, log, kNavDrillDomain);
+    killer.launcher = child.pid();
+    killer.find(10s);
+    m.exit_code = child.wait_from_start(120s);
+    m.output = read_file(log);
+    ASSERT_FALSE(child.timed_out()) << m.output;
+    if (fs::exists(summary)) m.summary = nlohmann::json::parse(read_file(summary));
+    const fs::path report = dir.path / "summary.launch_report.json";
+    if (fs::exists(report)) m.report = nlohmann::json::parse(read_file(report));
+    std::this_thread::sleep_for(100ms);  // the last samples in flight to the observer
+    measured = observer.measured();
+    estimates = observer.estimates();
+    safe = observer.safe_by_step();
+  }
+  SCOPED_TRACE(m.output);
+  ASSERT_TRUE(killer.error.empty()) << killer.error;
+  ASSERT_GE(killer.kill_step.load(), kNavKillStep);
+  ASSERT_EQ(m.exit_code, 0);
+  ASSERT_TRUE(m.summary.is_object());
+  const std::int64_t kill_step = killer.kill_step.load();
+
+  // The respawned nav: the first estimate after the gap in the estimate steps.
+  std::optional<EstimateSeen> rejoin;
+  std::int64_t last_before = -1;
+  for (const EstimateSeen& e : estimates) {
+    if (e.step <= kill_step + 1) {
+      last_before = std::max(last_before, e.step);
+    } else if (e.step > last_before + 1 && (!rejoin || e.step < rejoin->step)) {
+      rejoin = e;
+    }
+  }
+  ASSERT_TRUE(rejoin.has_value()) << "no estimate from a respawned nav";
+  // It re-initialised from that step's measurement, with P0 = diag(b²/3) of Sec. II.E.
+  EXPECT_EQ(rejoin->kind, msg::ESTIMATE_UPDATED);
+  EXPECT_EQ(rejoin->measurement_step, rejoin->step);
+  ASSERT_TRUE(measured.count(rejoin->step));
+  ASSERT_EQ(rejoin->state.size(), 6u);
+  for (int i = 0; i < 6; ++i) EXPECT_EQ(rejoin->state[i], measured[rejoin->step][i]) << i;
+  ASSERT_EQ(rejoin->covariance.size(), 36u);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_DOUBLE_EQ(rejoin->covariance[7 * i], 5.0 * 5.0 / 3.0) << i;
+    EXPECT_DOUBLE_EQ(rejoin->covariance[7 * (i + 3)], 0.01 * 0.01 / 3.0) << i;
+  }
+  // The next boundary is an update (eqs. 11-14 with H = I): P⁺ = (P⁻⁻¹ + R⁻¹)⁻¹ ≤ R, so each
+  // variance is at most Table 2's σ² (5 m, 0.001 m/s), whatever P⁻ was.
+  bool next_seen = false;
+  for (const EstimateSeen& e : estimates) {
+    if (e.step != rejoin->step + 1) continue;
+    next_seen = true;
+    EXPECT_EQ(e.kind, msg::ESTIMATE_UPDATED);
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_LE(e.covariance[7 * i], 5.0 * 5.0) << i;
+      EXPECT_LE(e.covariance[7 * (i + 3)], 0.001 * 0.001) << i;
+    }
+  }
+  EXPECT_TRUE(next_seen);
+
+  // Safe mode on the steps without navigation, only around the gap; the mission completed.
+  std::vector<std::int64_t> safe_steps;
+  for (const auto& [k, s] : safe)
+    if (s) safe_steps.push_back(k);
+  ASSERT_FALSE(safe_steps.empty());
+  EXPECT_GE(safe_steps.front(), kill_step);
+  EXPECT_LE(safe_steps.back(), rejoin->step);
+  EXPECT_EQ(safe_steps.back() - safe_steps.front() + 1,
+            static_cast<std::int64_t>(safe_steps.size()))
+      << "one contiguous stretch";
+  EXPECT_EQ(m.summary.at("graph").at("safe_mode_steps").get<int>(),
+            static_cast<int>(safe_steps.size()));
+  EXPECT_EQ(m.summary.at("episodes").at(0).at("failed").get<double>(), 0.0);
+  EXPECT_EQ(m.report.at("nodes").at("nav").at("restarts").get<int>(), 1);
+  EXPECT_NE(m.output.find("re-initialised from that step's measurement"), std::string::npos);
+}
+
+}  // namespace
