@@ -62,10 +62,6 @@ constexpr auto kWarmupTimeout = 2s;
 constexpr auto kTimedTimeout = 5s;
 constexpr int kHops = 5;  // sim -> nav -> policy -> shield -> executive -> sim
 
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
 // An estimate as the nav node publishes it in truth mode over Boulder (what the policy reads).
 msg::Estimate typical_estimate() {
   msg::Estimate e;
@@ -113,6 +109,12 @@ launch::UniqueFd open_for_output(const std::string& path) {
   return fd;
 }
 
+}  // namespace
+
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
+
 // Waits for `child` to exit, up to `timeout`; its status, or nullopt while it still runs.
 std::optional<launch::ExitStatus> wait_exit(launch::ChildProcess& child,
                                             std::chrono::milliseconds timeout) {
@@ -144,8 +146,6 @@ void clean_domains(int first, int count) {
   const dds::ShmCleanupReport report = dds::clean_stale_shm_files(o);
   for (const std::string& e : report.errors) std::fprintf(stderr, "corvus bench: %s\n", e.c_str());
 }
-
-}  // namespace
 
 Percentiles percentiles(std::vector<double>& values) {
   Percentiles p;
@@ -295,14 +295,6 @@ std::string default_policy_file() {
   return std::string(CORVUS_SOURCE_DIR) + "/policy/trained/earth_imaging.yaml";
 }
 
-namespace {
-
-// A `corvus launch` run: the launcher is this executable, its output goes to `log`.
-struct LaunchRun {
-  launch::ExitStatus status;
-  double wall_s = 0.0;  // spawn to exit
-};
-
 launch::ChildProcess spawn_launch(const std::vector<std::string>& args, int domain_id,
                                   const std::string& log) {
   launch::SpawnRequest request;
@@ -314,15 +306,6 @@ launch::ChildProcess spawn_launch(const std::vector<std::string>& args, int doma
   request.stderr_fd = out.get();
   return launch::ChildProcess::spawn(request);
 }
-
-// What a mission summary says (nullopt fields when absent).
-struct MissionSummary {
-  std::optional<double> loop_wall_s;
-  std::optional<Percentiles> step_ms;
-  std::optional<int> steps;
-  std::string trajectory_hash;
-  std::string time_mode;
-};
 
 MissionSummary read_summary(const std::string& path) {
   std::ifstream in(path);
@@ -369,6 +352,14 @@ std::string hex_hash(std::uint64_t h) {
   std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
   return text;
 }
+
+namespace {
+
+// A `corvus launch` run: the launcher is this executable, its output goes to `log`.
+struct LaunchRun {
+  launch::ExitStatus status;
+  double wall_s = 0.0;  // spawn to exit
+};
 
 // /sim/clock arrivals in this process: (arrival on the steady clock, sim time of the sample).
 class ClockRecorder {

@@ -8,15 +8,20 @@
 //                        paced mode's /sim/clock jitter at two rates.
 //
 // Every participant is a dds::Participant (loopback and shared memory only); every process started
-// here is this executable (pong, launch) and is stopped by its own process id.
+// here is this executable (pong, launch) and is stopped by its own process id. The helpers at the
+// end (launching a graph, reading its summary, cleaning the SHM files of a domain) are shared with
+// `corvus bench small_body` (nodes/corvus/small_body_bench.hpp).
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "nodes/dds/participant.hpp"
+#include "nodes/launch/child_process.hpp"
 
 namespace corvus::cli {
 
@@ -75,5 +80,41 @@ int run_graph_bench(const GraphBenchOptions& options);
 /// The default launch file and policy (in the source tree this executable was built from).
 std::string default_launch_file();
 std::string default_policy_file();
+
+// ---- shared with the other benchmarks ----------------------------------------------------------
+
+/// Wall seconds on the steady clock since `t0`.
+double seconds_since(std::chrono::steady_clock::time_point t0);
+
+/// Waits for `child` to exit, up to `timeout`; its status, or nullopt while it still runs.
+std::optional<launch::ExitStatus> wait_exit(launch::ChildProcess& child,
+                                            std::chrono::milliseconds timeout);
+
+/// Removes the files of the SHM ports of domains first .. first+count-1 that no process holds any
+/// more (left by a process that was killed); never a live process's file. Errors go to stderr.
+void clean_domains(int first, int count);
+
+/// Starts `corvus launch ARGS...` (this executable) with CORVUS_DOMAIN_ID=domain_id, its standard
+/// output and error to the file `log`.
+launch::ChildProcess spawn_launch(const std::vector<std::string>& args, int domain_id,
+                                  const std::string& log);
+
+/// What a mission summary (`corvus launch --summary`) says (nullopt fields when absent).
+struct MissionSummary {
+  std::optional<double> loop_wall_s;   ///< graph.wall_s
+  std::optional<Percentiles> step_ms;  ///< graph.step_latency_ms
+  std::optional<int> steps;            ///< graph.steps
+  std::string trajectory_hash;         ///< episodes[0].trajectory_hash
+  std::string time_mode;               ///< graph.time_mode
+};
+
+/// Reads a mission summary; throws std::runtime_error if it is missing or not JSON.
+MissionSummary read_summary(const std::string& path);
+
+/// The median (0 for an empty sample).
+double median(std::vector<double> values);
+
+/// A trajectory hash as the summaries write it: 16 lower-case hex digits.
+std::string hex_hash(std::uint64_t hash);
 
 }  // namespace corvus::cli
