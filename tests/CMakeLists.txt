@@ -77,6 +77,11 @@ corvus_cli_refusal(small_body_remove_window_out_of_range "--remove-window 33: ex
                    eval --scenario small_body --episodes 1 --remove-window 33)
 corvus_cli_refusal(eval_remove_window_needs_small_body "--remove-window: only for --scenario small_body"
                    eval --episodes 1 --remove-window 3)
+# corvus bench small_body: a bad --set or a missing policy is refused before anything is measured.
+corvus_cli_refusal(bench_small_body_bad_set "--set unknown.key=1: unknown key 'unknown' in small_body.yaml"
+                   bench small_body --set unknown.key=1)
+corvus_cli_refusal(bench_small_body_missing_policy "--policy /nonexistent/policy.yaml: no such file"
+                   bench small_body --policy /nonexistent/policy.yaml)
 
 # ---- corvus launch: the supervisor's unit tests link its library; a bad launch file is refused
 # with one line naming the file and the key, before anything starts.

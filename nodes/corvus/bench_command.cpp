@@ -1,6 +1,8 @@
 // corvus bench: the headline performance figures. Without a subcommand: the in-process
 // environment, measured in this process. `corvus bench dds`: raw Fast DDS ping-pong between two
-// processes; `corvus bench graph`: the node graph against it (nodes/corvus/dds_bench.hpp).
+// processes; `corvus bench graph`: the node graph against it (nodes/corvus/dds_bench.hpp);
+// `corvus bench small_body`: the small_body environment in process and through its graph
+// (nodes/corvus/small_body_bench.hpp).
 #include <chrono>
 #include <cstdio>
 #include <map>
@@ -12,6 +14,7 @@
 #include "nodes/corvus/allocation_counter.hpp"
 #include "nodes/corvus/commands.hpp"
 #include "nodes/corvus/dds_bench.hpp"
+#include "nodes/corvus/small_body_bench.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
 
@@ -67,7 +70,9 @@ int run_dds_bench(const DdsBenchOptions& o) {
 Command add_bench_command(CLI::App& app) {
   auto opts = std::make_shared<BenchOptions>();
   CLI::App* cmd = app.add_subcommand(
-      "bench", "Measure in-process decision steps per second; `dds`, `graph`: the node graph");
+      "bench",
+      "Measure in-process decision steps per second; `dds`, `graph`: the node graph; "
+      "`small_body`: the small_body environment in process and through its graph");
   cmd->add_option("--episodes", opts->episodes, "Episodes per measurement")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
@@ -127,9 +132,45 @@ Command add_bench_command(CLI::App& app) {
   graph_cmd->add_flag("--keep-logs", graph_opts->keep_logs,
                       "Keep the temporary directory of launch logs and summaries");
 
-  return [opts, dds_cmd, dds_opts, graph_cmd, graph_opts]() {
+  auto small_body_opts = std::make_shared<SmallBodyBenchOptions>();
+  small_body_opts->policy_file = default_small_body_policy_file();
+  small_body_opts->launch_file = default_small_body_launch_file();
+  CLI::App* small_body_cmd = cmd->add_subcommand(
+      "small_body",
+      "small_body in process (steps per second, mission wall time, allocations per step; truth "
+      "and EKF) and through its node graph (lockstep launches against in process)");
+  small_body_cmd
+      ->add_option("--episodes", small_body_opts->episodes,
+                   "Timed seven-day episodes per in-process row")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  small_body_cmd->add_option("--seed", small_body_opts->seed, "First episode seed in process")
+      ->capture_default_str();
+  small_body_cmd
+      ->add_option("--set", small_body_opts->overrides,
+                   "Override a scenario or mdp key: key.path=value (in process and in the graph)")
+      ->take_all();
+  small_body_cmd
+      ->add_option("--policy", small_body_opts->policy_file,
+                   "Network policy file (in process and in the graph)")
+      ->capture_default_str();
+  small_body_cmd->add_option("--launch", small_body_opts->launch_file, "The small_body launch file")
+      ->capture_default_str();
+  small_body_cmd
+      ->add_option("--runs", small_body_opts->runs,
+                   "Lockstep missions through the graph (0: in process only)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  small_body_cmd->add_option("--domain-id", small_body_opts->domain_id, "DDS domain of the graph")
+      ->check(CLI::Range(0, dds::kMaxDomainId))
+      ->capture_default_str();
+  small_body_cmd->add_flag("--keep-logs", small_body_opts->keep_logs,
+                           "Keep the temporary directory of launch logs and summaries");
+
+  return [opts, dds_cmd, dds_opts, graph_cmd, graph_opts, small_body_cmd, small_body_opts]() {
     if (dds_cmd->parsed()) return run_dds_bench(*dds_opts);
     if (graph_cmd->parsed()) return run_graph_bench(*graph_opts);
+    if (small_body_cmd->parsed()) return run_small_body_bench(*small_body_opts);
     const sim::EarthImagingScenario scenario =
         sim::load_earth_imaging_scenario("", opts->overrides);
     policy::EarthImagingEnv env(scenario, shield::Shield::embedded("earth_imaging"),

@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "nodes/graph/message_checks.hpp"
+#include "nodes/graph/step_io.hpp"
 
 namespace corvus::graph {
 namespace {
@@ -82,26 +83,11 @@ std::optional<std::string> check_estimate(const msg::Estimate& m) {
 }
 
 std::optional<std::string> check_request(const msg::Request& m) {
-  if (auto r = check_header(m.header())) return r;
-  if (m.action_kind() != msg::ACTION_MODE) return std::string("action_kind is not ACTION_MODE");
-  if (auto r = check_mode("mode", m.mode())) return r;
-  if (m.probabilities().size() != kEarthImagingModes)
-    return "probabilities has " + std::to_string(m.probabilities().size()) + " entries, expected 4";
-  if (!finite(m.probabilities())) return std::string("non-finite probabilities");
-  if (!finite(m.value())) return std::string("non-finite value");
-  return std::nullopt;
+  return check_mode_request(m, kEarthImagingModes);
 }
 
 std::optional<std::string> check_command(const msg::Command& m) {
-  if (auto r = check_header(m.header())) return r;
-  if (m.action_kind() != msg::ACTION_MODE) return std::string("action_kind is not ACTION_MODE");
-  if (auto r = check_mode("mode", m.mode())) return r;
-  if (auto r = check_mode("requested_mode", m.requested_mode())) return r;
-  if (!finite(m.delta_v_m_s()) || !finite(m.requested_delta_v_m_s()))
-    return std::string("non-finite delta_v");
-  if (m.request_step() != m.header().step())
-    return "request_step " + std::to_string(m.request_step()) + " differs from header.step";
-  return std::nullopt;
+  return check_mode_command(m, kEarthImagingModes);
 }
 
 std::optional<std::string> check_config(const msg::FswConfig& m) {

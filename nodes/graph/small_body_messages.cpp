@@ -4,6 +4,7 @@
 #include <cstdint>
 
 #include "nodes/graph/message_checks.hpp"
+#include "nodes/graph/step_io.hpp"
 #include "sim/small_body/waypoints.hpp"
 
 namespace corvus::graph {
@@ -161,25 +162,11 @@ std::optional<std::string> check_small_body_estimate(const msg::Estimate& m) {
 }
 
 std::optional<std::string> check_small_body_request(const msg::Request& m, int actions) {
-  if (auto r = check_header(m.header())) return r;
-  if (m.action_kind() != msg::ACTION_MODE) return std::string("action_kind is not ACTION_MODE");
-  if (auto r = check_index("mode", m.mode(), actions)) return r;
-  if (m.probabilities().size() != static_cast<std::size_t>(actions))
-    return "probabilities has " + std::to_string(m.probabilities().size()) + " entries, expected " +
-           std::to_string(actions);
-  if (!finite(m.probabilities())) return std::string("non-finite probabilities");
-  if (!finite(m.value())) return std::string("non-finite value");
-  return std::nullopt;
+  return check_mode_request(m, actions);
 }
 
 std::optional<std::string> check_small_body_command(const msg::Command& m, int actions) {
-  if (auto r = check_header(m.header())) return r;
-  if (m.action_kind() != msg::ACTION_MODE) return std::string("action_kind is not ACTION_MODE");
-  if (auto r = check_index("mode", m.mode(), actions)) return r;
-  if (auto r = check_index("requested_mode", m.requested_mode(), actions)) return r;
-  if (m.request_step() != m.header().step())
-    return "request_step " + std::to_string(m.request_step()) + " differs from header.step";
-  return std::nullopt;
+  return check_mode_command(m, actions);
 }
 
 std::optional<std::string> check_small_body_config(const msg::FswConfig& m, int actions) {

@@ -16,6 +16,7 @@
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/node_runtime.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
+#include "nodes/graph/step_io.hpp"
 #include "sim/config/yaml_config.hpp"
 
 namespace corvus {
@@ -45,13 +46,8 @@ int run_ground(const launch::NodeArguments& args, graph::NodeLog& log) {
   }
   for (std::size_t i = 0; i < outages.size(); ++i) {
     msg::Outage o;
-    o.header().source() = args.name.c_str();
-    o.outage_id(static_cast<std::uint32_t>(i + 1));
-    o.station() = outages[i].station.c_str();
-    o.start_ns(std::llround(outages[i].start_s * 1e9));
-    o.end_ns(std::llround((outages[i].start_s + outages[i].duration_s) * 1e9));
-    o.cancelled(false);
-    o.reason() = "configured outage";
+    graph::fill_scripted_outage(outages[i], static_cast<std::uint32_t>(i + 1), args.name,
+                                "configured outage", o);
     if (!outage_w.publish(o)) {
       log.error("publishing /ground/outage " + std::to_string(i + 1) + " failed");
       return 1;

@@ -23,6 +23,7 @@
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/small_body_messages.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
+#include "nodes/graph/step_io.hpp"
 #include "nodes/ground/ground_schedule.hpp"
 #include "sim/config/yaml_config.hpp"
 
@@ -71,13 +72,8 @@ int run_small_body_ground(const launch::NodeArguments& args, NodeLog& log) {
       throw config::ConfigError("corvus-ground --param: outages: station '" + outages[i].station +
                                 "' is not a DSN station (Canberra, Goldstone, Madrid or all)");
     msg::Outage& o = scripted[i];
-    o.header().source() = args.name.c_str();
-    o.outage_id(static_cast<std::uint32_t>(i + 1));
-    o.station() = outages[i].station.c_str();
-    o.start_ns(std::llround(outages[i].start_s * 1e9));
-    o.end_ns(std::llround((outages[i].start_s + outages[i].duration_s) * 1e9));
-    o.cancelled(false);
-    o.reason() = "scripted outage (launch file)";
+    fill_scripted_outage(outages[i], static_cast<std::uint32_t>(i + 1), args.name,
+                         "scripted outage (launch file)", o);
     std::string why;
     const std::optional<ground::OutageNotice> n = to_notice(o, why);
     if (!n) throw config::ConfigError("corvus-ground --param: outages: " + why);

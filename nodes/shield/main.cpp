@@ -15,6 +15,7 @@
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/node_runtime.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
+#include "nodes/graph/step_io.hpp"
 #include "nodes/shield/earth_imaging_shield_inputs.hpp"
 #include "nodes/shield/shield.hpp"
 #include "policy/env/earth_imaging_env.hpp"
@@ -103,33 +104,10 @@ int run_shield(const launch::NodeArguments& args, graph::NodeLog& log) {
       d = safety.filter(requested, request.msg.probabilities(), tm);
       allowed = safety.allowed_mask(d.state);
     }
-    command.header().step(k);
-    command.header().sim_time_ns(request.msg.header().sim_time_ns());
-    command.request_step(k);
-    command.mode(d.action);
-    command.requested_mode(requested);
-    command.overridden(d.overridden);
-    command.shield_state(enabled ? d.state : -1);
-    command.shield_state_name() = enabled ? safety.state_name(d.state).c_str() : "";
-    command.allowed_mask(allowed);
-    if (!command_w.publish(command))
-      log.error("publishing /shield/command step " + std::to_string(k) + " failed");
-    if (d.overridden) {
-      event.header().step(k);
-      event.header().sim_time_ns(command.header().sim_time_ns());
-      event.requested_mode(requested);
-      event.commanded_mode(d.action);
-      event.shield_state(d.state);
-      event.shield_state_name() = command.shield_state_name();
-      event.allowed_mask(allowed);
-      const std::span<const double> values = tm.view();
-      event.telemetry().assign(values.begin(), values.end());
-      event.reason() =
-          ("'" + safety.action_name(requested) + "' is not allowed in '" +
-           safety.state_name(d.state) + "'; commanded '" + safety.action_name(d.action) + "'")
-              .c_str();
-      if (!event_w.publish(event)) log.error("publishing /shield/event failed");
-    }
+    const graph::ShieldVerdict verdict{requested, d.action, d.overridden, enabled ? d.state : -1,
+                                       allowed};
+    graph::publish_shield_verdict(command_w, event_w, k, request.msg.header().sim_time_ns(),
+                                  verdict, safety, tm.view(), command, event, log);
     heartbeat.set_step(k, command.header().sim_time_ns());
     gate.finished(k);
     request.ready = resources.ready = estimate.ready = false;

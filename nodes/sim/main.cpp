@@ -27,6 +27,7 @@
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/node_runtime.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
+#include "nodes/graph/step_io.hpp"
 #include "policy/env/earth_imaging_env.hpp"
 #include "policy/env/earth_imaging_setup.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
@@ -211,23 +212,8 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
   // Takes the waiting /fsw/config samples; a well-formed one of step k (the step being flown and
   // not flown yet) is copied to config_msg and true returned. One of a step already flown is late.
   const auto take_config = [&](std::int64_t k, bool flown) {
-    bool got = false;
-    while (config_r.take(scratch)) {
-      const std::int64_t s = scratch.header().step();
-      if (auto why = graph::check_config(scratch)) {
-        log.reject(config_r.topic().name, s, *why);
-      } else if (s < k || (s == k && flown)) {
-        stats.config_late();
-        log.reject(config_r.topic().name, s, "late: step already flown");
-      } else if (s > k) {
-        log.reject(config_r.topic().name, s,
-                   "not the step being flown (" + std::to_string(k) + ")");
-      } else {
-        config_msg = scratch;
-        got = true;
-      }
-    }
-    return got;
+    return graph::take_step_config(config_r, scratch, config_msg, k, flown, stats, log,
+                                   graph::check_config);
   };
   const auto seconds_since = [](steady_clock::time_point t) {
     return std::chrono::duration<double>(steady_clock::now() - t).count();

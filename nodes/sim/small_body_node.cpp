@@ -25,6 +25,7 @@
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/small_body_messages.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
+#include "nodes/graph/step_io.hpp"
 #include "policy/env/small_body_env.hpp"
 #include "policy/eval/small_body_eval.hpp"
 #include "sim/config/yaml_config.hpp"
@@ -207,24 +208,11 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
     }
     return estimate_step == k;
   };
+  const auto check_config = [actions](const msg::FswConfig& m) {
+    return check_small_body_config(m, actions);
+  };
   const auto take_config = [&](std::int64_t k) {
-    bool got = false;
-    while (config_r.take(scratch)) {
-      const std::int64_t s = scratch.header().step();
-      if (auto why = check_small_body_config(scratch, actions)) {
-        log.reject(config_r.topic().name, s, *why);
-      } else if (s < k) {
-        stats.config_late();
-        log.reject(config_r.topic().name, s, "late: step already flown");
-      } else if (s > k) {
-        log.reject(config_r.topic().name, s,
-                   "not the step being flown (" + std::to_string(k) + ")");
-      } else {
-        config_msg = scratch;
-        got = true;
-      }
-    }
-    return got;
+    return take_step_config(config_r, scratch, config_msg, k, false, stats, log, check_config);
   };
 
   // Before any configuration arrives the held one is the safe mode's: charge on the waypoint.

@@ -22,8 +22,7 @@
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
-#include <map>
-#include <mutex>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -395,19 +394,10 @@ TEST(SmallBodyGraph, OutageAnnouncedBeforeTheGraphStartsIsFlown) {
 constexpr std::int64_t kNavKillStep = 40;
 constexpr double kCommandDeadlineS = 0.3;
 
-struct EstimateSeen {
-  std::int64_t step = 0;
-  std::uint8_t kind = 0;
-  std::int64_t measurement_step = 0;
-  std::vector<double> state;
-  std::vector<double> covariance;
-  std::int64_t published_ns = 0;
-};
-
-// Readers of /sim/clock, /sim/measurement, /nav/estimate and /fsw/config on the drill's domain.
-class NavObserver {
+// A reader of /sim/clock on the drill's domain: `on_clock(step)` runs in its callback (the killer).
+class ClockObserver {
  public:
-  NavObserver(int domain, std::function<void(std::int64_t)> on_clock)
+  ClockObserver(int domain, std::function<void(std::int64_t)> on_clock)
       : on_clock_(std::move(on_clock)), participant_(options(domain)) {
     cdds::QosOverrides deep;
     deep.depth = 64;
@@ -417,67 +407,19 @@ class NavObserver {
       if (!c.episode_done()) on_clock_(c.header().step());
     };
     clock_.emplace(participant_, cdds::topics::sim_clock, co);
-    cdds::ReaderOptions<msg::Measurement> mo;
-    mo.qos = deep;
-    mo.on_sample = [this](const msg::Measurement& m, const auto&) {
-      std::lock_guard lock(mutex_);
-      measured_[m.header().step()] = {m.position_m()[0],   m.position_m()[1],
-                                      m.position_m()[2],   m.velocity_m_s()[0],
-                                      m.velocity_m_s()[1], m.velocity_m_s()[2]};
-    };
-    measurement_.emplace(participant_, cdds::topics::sim_measurement, mo);
-    cdds::ReaderOptions<msg::Estimate> eo;
-    eo.qos = deep;
-    eo.on_sample = [this](const msg::Estimate& e, const eprosima::fastdds::dds::SampleInfo& info) {
-      std::lock_guard lock(mutex_);
-      estimates_.push_back({e.header().step(), e.kind(), e.measurement_step(), e.state(),
-                            e.covariance(), info.source_timestamp.to_ns()});
-    };
-    estimate_.emplace(participant_, cdds::topics::nav_estimate, eo);
-    cdds::ReaderOptions<msg::FswConfig> fo;
-    fo.qos = deep;
-    fo.on_sample = [this](const msg::FswConfig& f, const auto&) {
-      std::lock_guard lock(mutex_);
-      safe_[f.header().step()] = f.safe_mode();
-    };
-    config_.emplace(participant_, cdds::topics::fsw_config, fo);
   }
-  ~NavObserver() {
-    config_.reset();
-    estimate_.reset();
-    measurement_.reset();
-    clock_.reset();
-  }
-  std::map<std::int64_t, std::vector<double>> measured() const {
-    std::lock_guard lock(mutex_);
-    return measured_;
-  }
-  std::vector<EstimateSeen> estimates() const {
-    std::lock_guard lock(mutex_);
-    return estimates_;
-  }
-  std::map<std::int64_t, bool> safe_by_step() const {
-    std::lock_guard lock(mutex_);
-    return safe_;
-  }
+  ~ClockObserver() { clock_.reset(); }
 
  private:
   static cdds::ParticipantOptions options(int domain) {
     cdds::ParticipantOptions o;
-    o.name = "nav_drill_observer";
+    o.name = "nav_drill_clock";
     o.domain_id = domain;
     return o;
   }
-  mutable std::mutex mutex_;
-  std::map<std::int64_t, std::vector<double>> measured_;
-  std::vector<EstimateSeen> estimates_;
-  std::map<std::int64_t, bool> safe_;
   std::function<void(std::int64_t)> on_clock_;
   cdds::Participant participant_;
   std::optional<cdds::Reader<msg::ClockPubSubType>> clock_;
-  std::optional<cdds::Reader<msg::MeasurementPubSubType>> measurement_;
-  std::optional<cdds::Reader<msg::EstimatePubSubType>> estimate_;
-  std::optional<cdds::Reader<msg::FswConfigPubSubType>> config_;
 };
 
 // launch_configs/small_body.yaml on the EKF, with a short command deadline and a respawning nav
@@ -505,17 +447,18 @@ std::string nav_drill_yaml() {
 TEST(SmallBodyGraph, NavKilledAndRespawnedReinitialisesTheFilter) {
   TempDir dir("corvus_sb_nav_");
   const fs::path file = dir.path / "nav_drill.yaml";
+  const fs::path bag = dir.path / "bag";
   ctest::write_text_file(file, nav_drill_yaml());
   ctest::NodeKiller killer("corvus-nav", kNavKillStep);
   Mission m;
-  std::map<std::int64_t, std::vector<double>> measured;
-  std::vector<EstimateSeen> estimates;
-  std::map<std::int64_t, bool> safe;
   {
-    NavObserver observer(kNavDrillDomain, [&killer](std::int64_t k) { killer.on_clock(k); });
+    ClockObserver observer(kNavDrillDomain, [&killer](std::int64_t k) { killer.on_clock(k); });
     const fs::path summary = dir.path / "summary.json";
     const fs::path log = dir.path / "launch.log";
-    ctest::ChildProcess child = ctest::start_launch(file, summary, log, kNavDrillDomain);
+    // Recorded: every node (the respawned nav too) waits for the recorder's readers before it
+    // publishes, so the bag holds the new nav's first estimate.
+    ctest::ChildProcess child =
+        ctest::start_launch(file, summary, log, kNavDrillDomain, {"--record", bag.string()});
     killer.launcher = child.pid();
     killer.find(10s);
     m.exit_code = child.wait_from_start(120s);
@@ -524,10 +467,6 @@ TEST(SmallBodyGraph, NavKilledAndRespawnedReinitialisesTheFilter) {
     if (fs::exists(summary)) m.summary = nlohmann::json::parse(read_file(summary));
     const fs::path report = dir.path / "summary.launch_report.json";
     if (fs::exists(report)) m.report = nlohmann::json::parse(read_file(report));
-    std::this_thread::sleep_for(100ms);  // the last samples in flight to the observer
-    measured = observer.measured();
-    estimates = observer.estimates();
-    safe = observer.safe_by_step();
   }
   SCOPED_TRACE(m.output);
   ASSERT_TRUE(killer.error.empty()) << killer.error;
@@ -536,49 +475,63 @@ TEST(SmallBodyGraph, NavKilledAndRespawnedReinitialisesTheFilter) {
   ASSERT_TRUE(m.summary.is_object());
   const std::int64_t kill_step = killer.kill_step.load();
 
+  const Table estimates =
+      export_topic(bag, "/nav/estimate", "header.step,kind,measurement_step,state,covariance", dir);
+  const Table measurements =
+      export_topic(bag, "/sim/measurement", "header.step,position_m,velocity_m_s", dir);
+  const Table configs = export_topic(bag, "/fsw/config", "header.step,safe_mode", dir);
+  ASSERT_FALSE(estimates.rows.empty());
   // The respawned nav: the first estimate after the gap in the estimate steps.
-  std::optional<EstimateSeen> rejoin;
+  std::optional<std::size_t> rejoin;
   std::int64_t last_before = -1;
-  for (const EstimateSeen& e : estimates) {
-    if (e.step <= kill_step + 1) {
-      last_before = std::max(last_before, e.step);
-    } else if (e.step > last_before + 1 && (!rejoin || e.step < rejoin->step)) {
-      rejoin = e;
+  for (std::size_t i = 0; i < estimates.rows.size(); ++i) {
+    const auto step = static_cast<std::int64_t>(estimates.at(i, "header.step"));
+    if (step <= kill_step + 1) {
+      last_before = std::max(last_before, step);
+    } else if (step > last_before + 1 && !rejoin) {
+      rejoin = i;
     }
   }
   ASSERT_TRUE(rejoin.has_value()) << "no estimate from a respawned nav";
+  const auto rejoin_step = static_cast<std::int64_t>(estimates.at(*rejoin, "header.step"));
+  EXPECT_NE(m.output.find("joined at step " + std::to_string(rejoin_step) +
+                          ": the filter re-initialised from that step's measurement"),
+            std::string::npos);
   // It re-initialised from that step's measurement, with P0 = diag(b²/3) of Sec. II.E.
-  EXPECT_EQ(rejoin->kind, msg::ESTIMATE_UPDATED);
-  EXPECT_EQ(rejoin->measurement_step, rejoin->step);
-  ASSERT_TRUE(measured.count(rejoin->step));
-  ASSERT_EQ(rejoin->state.size(), 6u);
-  for (int i = 0; i < 6; ++i) EXPECT_EQ(rejoin->state[i], measured[rejoin->step][i]) << i;
-  ASSERT_EQ(rejoin->covariance.size(), 36u);
+  EXPECT_EQ(estimates.at(*rejoin, "kind"), msg::ESTIMATE_UPDATED);
+  EXPECT_EQ(estimates.at(*rejoin, "measurement_step"), rejoin_step);
+  std::optional<std::size_t> measured;
+  for (std::size_t i = 0; i < measurements.rows.size(); ++i)
+    if (measurements.at(i, "header.step") == rejoin_step) measured = i;
+  ASSERT_TRUE(measured.has_value());
   for (int i = 0; i < 3; ++i) {
-    EXPECT_DOUBLE_EQ(rejoin->covariance[7 * i], 5.0 * 5.0 / 3.0) << i;
-    EXPECT_DOUBLE_EQ(rejoin->covariance[7 * (i + 3)], 0.01 * 0.01 / 3.0) << i;
+    EXPECT_EQ(estimates.at(*rejoin, "state." + std::to_string(i)),
+              measurements.at(*measured, "position_m." + std::to_string(i)));
+    EXPECT_EQ(estimates.at(*rejoin, "state." + std::to_string(i + 3)),
+              measurements.at(*measured, "velocity_m_s." + std::to_string(i)));
+    EXPECT_DOUBLE_EQ(estimates.at(*rejoin, "covariance." + std::to_string(7 * i)), 5.0 * 5.0 / 3.0);
+    EXPECT_DOUBLE_EQ(estimates.at(*rejoin, "covariance." + std::to_string(7 * (i + 3))),
+                     0.01 * 0.01 / 3.0);
   }
   // The next boundary is an update (eqs. 11-14 with H = I): P⁺ = (P⁻⁻¹ + R⁻¹)⁻¹ ≤ R, so each
   // variance is at most Table 2's σ² (5 m, 0.001 m/s), whatever P⁻ was.
-  bool next_seen = false;
-  for (const EstimateSeen& e : estimates) {
-    if (e.step != rejoin->step + 1) continue;
-    next_seen = true;
-    EXPECT_EQ(e.kind, msg::ESTIMATE_UPDATED);
-    for (int i = 0; i < 3; ++i) {
-      EXPECT_LE(e.covariance[7 * i], 5.0 * 5.0) << i;
-      EXPECT_LE(e.covariance[7 * (i + 3)], 0.001 * 0.001) << i;
-    }
+  ASSERT_LT(*rejoin + 1, estimates.rows.size());
+  const std::size_t next = *rejoin + 1;
+  EXPECT_EQ(estimates.at(next, "header.step"), rejoin_step + 1);
+  EXPECT_EQ(estimates.at(next, "kind"), msg::ESTIMATE_UPDATED);
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_LE(estimates.at(next, "covariance." + std::to_string(7 * i)), 5.0 * 5.0) << i;
+    EXPECT_LE(estimates.at(next, "covariance." + std::to_string(7 * (i + 3))), 0.001 * 0.001) << i;
   }
-  EXPECT_TRUE(next_seen);
 
   // Safe mode on the steps without navigation, only around the gap; the mission completed.
   std::vector<std::int64_t> safe_steps;
-  for (const auto& [k, s] : safe)
-    if (s) safe_steps.push_back(k);
+  for (std::size_t i = 0; i < configs.rows.size(); ++i)
+    if (configs.at(i, "safe_mode") == 1.0)
+      safe_steps.push_back(static_cast<std::int64_t>(configs.at(i, "header.step")));
   ASSERT_FALSE(safe_steps.empty());
   EXPECT_GE(safe_steps.front(), kill_step);
-  EXPECT_LE(safe_steps.back(), rejoin->step);
+  EXPECT_LT(safe_steps.back(), rejoin_step);
   EXPECT_EQ(safe_steps.back() - safe_steps.front() + 1,
             static_cast<std::int64_t>(safe_steps.size()))
       << "one contiguous stretch";
@@ -586,7 +539,6 @@ TEST(SmallBodyGraph, NavKilledAndRespawnedReinitialisesTheFilter) {
             static_cast<int>(safe_steps.size()));
   EXPECT_EQ(m.summary.at("episodes").at(0).at("failed").get<double>(), 0.0);
   EXPECT_EQ(m.report.at("nodes").at("nav").at("restarts").get<int>(), 1);
-  EXPECT_NE(m.output.find("re-initialised from that step's measurement"), std::string::npos);
 }
 
 }  // namespace

@@ -1,0 +1,131 @@
+// What the nodes of every scenario do alike with their step's messages: the sim's intake of
+// /fsw/config for the step it flies, the shield's verdict on /shield/command and /shield/event,
+// the generic checks of a mode request and command, and a scripted outage as /ground/outage
+// carries it. The scenario bodies differ only in the checks and values they pass in.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "corvus/msg/ground.h"
+#include "corvus/msg/policy.h"
+#include "corvus/msg/shield.h"
+#include "nodes/graph/message_checks.hpp"
+#include "nodes/graph/mission_stats.hpp"
+#include "nodes/graph/node_runtime.hpp"
+#include "nodes/launch/node_schema.hpp"
+#include "nodes/shield/shield.hpp"
+
+namespace corvus::graph {
+
+/// A /policy/request of a discrete action space of `actions` modes.
+inline std::optional<std::string> check_mode_request(const msg::Request& m, int actions) {
+  if (auto r = check_header(m.header())) return r;
+  if (m.action_kind() != msg::ACTION_MODE) return std::string("action_kind is not ACTION_MODE");
+  if (auto r = check_index("mode", m.mode(), actions)) return r;
+  if (m.probabilities().size() != static_cast<std::size_t>(actions))
+    return "probabilities has " + std::to_string(m.probabilities().size()) + " entries, expected " +
+           std::to_string(actions);
+  if (!finite(m.probabilities())) return std::string("non-finite probabilities");
+  if (!finite(m.value())) return std::string("non-finite value");
+  return std::nullopt;
+}
+
+/// A /shield/command of a discrete action space of `actions` modes.
+inline std::optional<std::string> check_mode_command(const msg::Command& m, int actions) {
+  if (auto r = check_header(m.header())) return r;
+  if (m.action_kind() != msg::ACTION_MODE) return std::string("action_kind is not ACTION_MODE");
+  if (auto r = check_index("mode", m.mode(), actions)) return r;
+  if (auto r = check_index("requested_mode", m.requested_mode(), actions)) return r;
+  if (!finite(m.delta_v_m_s()) || !finite(m.requested_delta_v_m_s()))
+    return std::string("non-finite delta_v");
+  if (m.request_step() != m.header().step())
+    return "request_step " + std::to_string(m.request_step()) + " differs from header.step";
+  return std::nullopt;
+}
+
+/// Takes every waiting /fsw/config sample; a well-formed one (per `check`) of step k, the step
+/// being flown and not flown yet (`flown`), is copied to `out` and true returned. One of a step
+/// already flown is counted late; others are logged and dropped.
+template <class R, class Check>
+bool take_step_config(R& reader, msg::FswConfig& scratch, msg::FswConfig& out, std::int64_t k,
+                      bool flown, MissionGraphStats& stats, NodeLog& log, Check&& check) {
+  bool got = false;
+  while (reader.take(scratch)) {
+    const std::int64_t s = scratch.header().step();
+    if (auto why = check(scratch)) {
+      log.reject(reader.topic().name, s, *why);
+    } else if (s < k || (s == k && flown)) {
+      stats.config_late();
+      log.reject(reader.topic().name, s, "late: step already flown");
+    } else if (s > k) {
+      log.reject(reader.topic().name, s, "not the step being flown (" + std::to_string(k) + ")");
+    } else {
+      out = scratch;
+      got = true;
+    }
+  }
+  return got;
+}
+
+/// The shield's verdict on the request of step k.
+struct ShieldVerdict {
+  int requested = 0;
+  int action = 0;
+  bool overridden = false;
+  int state = -1;  ///< -1 with the shield disabled
+  std::uint32_t allowed_mask = 0;
+};
+
+/// Publishes /shield/command k and, for an override, a /shield/event saying why with the
+/// telemetry classified. `command` and `event` keep their source and kind between calls.
+template <class CommandWriter, class EventWriter>
+void publish_shield_verdict(CommandWriter& command_w, EventWriter& event_w, std::int64_t k,
+                            std::int64_t sim_time_ns, const ShieldVerdict& v,
+                            const shield::Shield& safety, std::span<const double> telemetry,
+                            msg::Command& command, msg::ShieldEvent& event, NodeLog& log) {
+  const bool enabled = v.state >= 0;
+  command.header().step(k);
+  command.header().sim_time_ns(sim_time_ns);
+  command.request_step(k);
+  command.mode(v.action);
+  command.requested_mode(v.requested);
+  command.overridden(v.overridden);
+  command.shield_state(v.state);
+  command.shield_state_name() = enabled ? safety.state_name(v.state).c_str() : "";
+  command.allowed_mask(v.allowed_mask);
+  if (!command_w.publish(command))
+    log.error("publishing /shield/command step " + std::to_string(k) + " failed");
+  if (!v.overridden) return;
+  event.header().step(k);
+  event.header().sim_time_ns(sim_time_ns);
+  event.requested_mode(v.requested);
+  event.commanded_mode(v.action);
+  event.shield_state(v.state);
+  event.shield_state_name() = command.shield_state_name();
+  event.allowed_mask(v.allowed_mask);
+  event.telemetry().assign(telemetry.begin(), telemetry.end());
+  event.reason() =
+      ("'" + safety.action_name(v.requested) + "' is not allowed in '" +
+       safety.state_name(v.state) + "'; commanded '" + safety.action_name(v.action) + "'")
+          .c_str();
+  if (!event_w.publish(event)) log.error("publishing /shield/event failed");
+}
+
+/// A launch file's scripted outage `id` (1, 2, ...) as /ground/outage carries it.
+inline void fill_scripted_outage(const launch::Outage& o, std::uint32_t id, std::string_view source,
+                                 std::string_view reason, msg::Outage& m) {
+  m.header().source() = std::string(source).c_str();
+  m.outage_id(id);
+  m.station() = o.station.c_str();
+  m.start_ns(std::llround(o.start_s * 1e9));
+  m.end_ns(std::llround((o.start_s + o.duration_s) * 1e9));
+  m.cancelled(false);
+  m.reason() = std::string(reason).c_str();
+}
+
+}  // namespace corvus::graph
