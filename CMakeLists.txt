@@ -20,14 +20,32 @@ find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 
-# The code version stamped into results and policy files.
-execute_process(COMMAND git describe --always --dirty
-                WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-                OUTPUT_VARIABLE CORVUS_GIT_VERSION
-                OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT CORVUS_GIT_VERSION)
-  set(CORVUS_GIT_VERSION "unknown")
+# The code version stamped into results and policy files: `git describe --always --dirty` taken at
+# every build (not only at configure time, which would stamp a stale version after a commit or an
+# edit), written into a generated source only when it changed, so an unchanged tree relinks nothing.
+set(CORVUS_VERSION_SOURCE ${CMAKE_BINARY_DIR}/generated/code_version.cpp)
+set(CORVUS_VERSION_SCRIPT ${CMAKE_BINARY_DIR}/generated/code_version.cmake)
+file(WRITE ${CORVUS_VERSION_SCRIPT} [=[
+execute_process(COMMAND git describe --always --dirty WORKING_DIRECTORY ${SOURCE_DIR}
+                OUTPUT_VARIABLE version OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
+if(NOT version)
+  set(version "unknown")
 endif()
+set(text "// Generated at build time from `git describe --always --dirty`.\n#include <string>\nnamespace corvus {\nstd::string code_version() { return \"${version}\"; }\n}  // namespace corvus\n")
+if(EXISTS ${OUTPUT})
+  file(READ ${OUTPUT} old)
+endif()
+if(NOT "${old}" STREQUAL "${text}")
+  file(WRITE ${OUTPUT} "${text}")
+endif()
+]=])
+add_custom_target(corvus_code_version
+                  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+                          -DOUTPUT=${CORVUS_VERSION_SOURCE} -P ${CORVUS_VERSION_SCRIPT}
+                  BYPRODUCTS ${CORVUS_VERSION_SOURCE}
+                  COMMENT "code version")
+add_library(corvus_version STATIC ${CORVUS_VERSION_SOURCE})
+add_dependencies(corvus_version corvus_code_version)
 
 # corvus_embed_text(TARGET NAMESPACE_FN FILES...): compiles the given text files into TARGET as
 # `std::optional<std::string_view> FN(std::string_view file_name)`, so binaries carry their

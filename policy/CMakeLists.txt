@@ -5,10 +5,9 @@ file(GLOB_RECURSE CORVUS_ENV_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DI
 file(GLOB CORVUS_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cpp)
 add_library(corvus_env STATIC ${CORVUS_ENV_SOURCES})
 target_include_directories(corvus_env PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(corvus_env PUBLIC corvus_sim corvus_shield corvus_executive corvus_nav)
-target_compile_definitions(corvus_env PRIVATE CORVUS_GIT_VERSION="${CORVUS_GIT_VERSION}")
+target_link_libraries(corvus_env PUBLIC corvus_sim corvus_shield corvus_executive corvus_nav
+                      corvus_version)
 
 # Evaluation of policies on the in-process environments (`corvus eval`).
 add_library(corvus_eval STATIC ${CORVUS_EVAL_SOURCES})
 target_link_libraries(corvus_eval PUBLIC corvus_env nlohmann_json::nlohmann_json)
-target_compile_definitions(corvus_eval PRIVATE CORVUS_GIT_VERSION="${CORVUS_GIT_VERSION}")

@@ -14,7 +14,6 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
-#include <utility>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -247,8 +246,8 @@ bool run_graph_part(const SmallBodyBenchOptions& o, Variant& truth) {
   }
   if (!p50.empty()) {
     std::printf(
-        "  decision step (sim publishes step k -> sim has /fsw/config k), median over runs: "
-        "p50 %.3f ms, p99 %.3f ms; max %.3f ms (largest of the runs)\n",
+        "  decision step (sim publishes step k -> sim has /fsw/config k), median over runs:\n"
+        "    p50 %.3f ms   p99 %.3f ms   max %.3f ms (the largest of the runs)\n",
         median(p50), median(p99), step_max);
   }
 
@@ -312,9 +311,9 @@ int run_small_body_bench(const SmallBodyBenchOptions& o) {
   std::printf("corvus bench small_body: this machine %u cores, load average %s (1, 5, 15 min)\n",
               std::thread::hardware_concurrency(), load_average().c_str());
   std::printf(
-      "\n(a) small_body in process (SmallBodyEnv, one thread, shield on): %d seven-day episodes "
-      "per row, seeds %llu..%llu, after one untimed episode\n",
-      o.episodes, static_cast<unsigned long long>(o.seed),
+      "\n(a) small_body in process (SmallBodyEnv, one thread, shield on): %d seven-day episode%s "
+      "per row,\n    seeds %llu..%llu, after one untimed episode\n",
+      o.episodes, o.episodes == 1 ? "" : "s", static_cast<unsigned long long>(o.seed),
       static_cast<unsigned long long>(o.seed + static_cast<std::uint64_t>(o.episodes) - 1));
   if (!o.overrides.empty()) {
     std::printf("  --set");
@@ -329,8 +328,8 @@ int run_small_body_bench(const SmallBodyBenchOptions& o) {
   }
   print_rows(rows);
   std::printf(
-      "  steps/s and us/step: policy.act + env.step (reset excluded); act %%: the policy's share; "
-      "mission s: reset to the end of one episode; allocations counted per call after reset\n");
+      "  steps/s, us/step: policy.act + env.step (reset excluded); act %%: the policy's share;\n"
+      "  mission s: reset to the end of one episode; allocations: per call, after reset\n");
   if (rows[0].act_s + rows[0].step_s > 0.0 && rows[2].act_s + rows[2].step_s > 0.0) {
     const double truth_rate = rows[0].steps / (rows[0].act_s + rows[0].step_s);
     const double ekf_rate = rows[2].steps / (rows[2].act_s + rows[2].step_s);

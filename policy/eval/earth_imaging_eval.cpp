@@ -1,3 +1,4 @@
+#include "policy/ppo/trainer.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
 
 #include <algorithm>
@@ -266,7 +267,7 @@ std::string earth_imaging_eval_json(const EarthImagingEvalResult& r) {
   j["site"] = r.site;
   j["policy"] = r.policy;
   j["shield"] = r.shield_enabled;
-  j["code_version"] = CORVUS_GIT_VERSION;
+  j["code_version"] = build_code_version();
   nlohmann::ordered_json agg;
   for (const auto& c : metric_columns()) {
     const std::vector<double> v = column(r, c);

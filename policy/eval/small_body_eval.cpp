@@ -1,3 +1,4 @@
+#include "policy/ppo/trainer.hpp"
 #include "policy/eval/small_body_eval.hpp"
 
 #include <algorithm>
@@ -788,7 +789,7 @@ std::string small_body_eval_json(const SmallBodyEvalResult& r) {
   j["navigation_action"] = r.navigation_action;
   j["policy"] = r.policy;
   j["shield"] = r.shield_enabled;
-  j["code_version"] = CORVUS_GIT_VERSION;
+  j["code_version"] = build_code_version();
   nlohmann::ordered_json outages = nlohmann::json::array();
   for (const sim::DsnOutage& o : r.outages)
     outages.push_back(

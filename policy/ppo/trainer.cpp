@@ -64,9 +64,6 @@
 #include "sim/config/yaml_config.hpp"
 #include "sim/random.hpp"
 
-#ifndef CORVUS_GIT_VERSION
-#define CORVUS_GIT_VERSION "unknown"
-#endif
 
 namespace corvus::policy {
 namespace {
@@ -529,7 +526,7 @@ std::string duration_text(double seconds) {
 }  // namespace
 
 std::string build_code_version() {
-  return CORVUS_GIT_VERSION;
+  return code_version();
 }
 
 PpoLossTerms chunked_ppo_loss_and_gradient(const ActorCritic& network,
