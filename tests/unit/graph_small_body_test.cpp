@@ -55,6 +55,7 @@ using namespace std::chrono_literals;
 constexpr int kNominalDomain = 220;
 constexpr int kOutageDomain = 221;
 constexpr int kEkfDomain = 222;
+constexpr int kNavigationModeDomain = 223;
 constexpr int kLateJoinerDomain = 228;
 constexpr int kNavDrillDomain = 229;
 constexpr std::uint64_t kSeed = 1000;  // the launch files' seed
@@ -303,6 +304,32 @@ TEST(SmallBodyGraph, EkfMissionMatchesTheInProcessRun) {
   // The EKF ran at every boundary (Sec. IV.C) and its error is the filter's, not zero.
   EXPECT_EQ(ref.navigation_updates, ref.steps);
   EXPECT_GT(ref.mean_position_error_m, 0.0);
+}
+
+TEST(SmallBodyGraph, NavigationModeMissionMatchesTheInProcessRun) {
+  // Table 8's set-up: the EKF POMDP observation and action 12; the filter updates only after a
+  // navigation step (the sim's navigation_mode flag on /sim/measurement).
+  TempDir dir("corvus_sb_navmode_");
+  const std::string policy = (kSource / "policy/trained/small_body_navigation.yaml").string();
+  const Mission m =
+      launch(kSource / "launch_configs/small_body.yaml", dir, kNavigationModeDomain,
+             {"--set", "parameters.set=[mdp.observation=ekf, mdp.navigation_action=true]", "--set",
+              "nodes.policy.parameters.policy=" + policy});
+  const policy::SmallBodySetup setup =
+      policy::load_small_body_setup("", {"mdp.observation=ekf", "mdp.navigation_action=true"});
+  policy::SmallBodyEnv env(setup, corvus::shield::Shield::embedded("small_body"), {});
+  auto p = policy::make_small_body_network_policy(policy, env);
+  const policy::SmallBodyEpisodeMetrics ref = policy::run_small_body_episode(env, *p, kSeed);
+  // Seed 1000 is the episode that ends in the battery failure (docs/small_body.md): the graph
+  // flies it to the same end. The policy navigates on a fraction of the steps only.
+  expect_same_mission(m, ref);
+  EXPECT_GT(ref.navigation_updates, 0);
+  EXPECT_LT(ref.navigation_updates, ref.steps / 2);
+  // The IV.F bins of the graph's summary are the in-process ones.
+  const nlohmann::json& bins = m.summary.at("episodes").at(0).at("covariance_bin_steps");
+  ASSERT_EQ(bins.size(), ref.covariance_bins.size());
+  for (std::size_t b = 0; b < bins.size(); ++b)
+    EXPECT_EQ(bins[b].get<long>(), ref.covariance_bins[b].steps) << b;
 }
 
 // ---- the outage drill ---------------------------------------------------------------------------
