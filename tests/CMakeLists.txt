@@ -82,6 +82,8 @@ corvus_cli_refusal(bench_small_body_bad_set "--set unknown.key=1: unknown key 'u
                    bench small_body --set unknown.key=1)
 corvus_cli_refusal(bench_small_body_missing_policy "--policy /nonexistent/policy.yaml: no such file"
                    bench small_body --policy /nonexistent/policy.yaml)
+corvus_cli_refusal(bench_parent_option_before_subcommand
+                   "--set: an option of `corvus bench` itself" bench --set x=1 small_body)
 
 # ---- corvus launch: the supervisor's unit tests link its library; a bad launch file is refused
 # with one line naming the file and the key, before anything starts.

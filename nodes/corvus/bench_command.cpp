@@ -167,7 +167,15 @@ Command add_bench_command(CLI::App& app) {
   small_body_cmd->add_flag("--keep-logs", small_body_opts->keep_logs,
                            "Keep the temporary directory of launch logs and summaries");
 
-  return [opts, dds_cmd, dds_opts, graph_cmd, graph_opts, small_body_cmd, small_body_opts]() {
+  return [cmd, opts, dds_cmd, dds_opts, graph_cmd, graph_opts, small_body_cmd, small_body_opts]() {
+    // bench's own options serve the earth_imaging measurement only; given before a subcommand
+    // they would be silently ignored.
+    if (dds_cmd->parsed() || graph_cmd->parsed() || small_body_cmd->parsed()) {
+      for (const char* name : {"--episodes", "--seed", "--set"})
+        if (cmd->count(name) > 0)
+          throw CLI::ValidationError(name, "an option of `corvus bench` itself; a subcommand "
+                                           "takes its own after its name");
+    }
     if (dds_cmd->parsed()) return run_dds_bench(*dds_opts);
     if (graph_cmd->parsed()) return run_graph_bench(*graph_opts);
     if (small_body_cmd->parsed()) return run_small_body_bench(*small_body_opts);

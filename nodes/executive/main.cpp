@@ -18,6 +18,7 @@
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/node_runtime.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
+#include "nodes/graph/step_io.hpp"
 #include "policy/env/earth_imaging_setup.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
@@ -114,24 +115,10 @@ int run_executive(const launch::NodeArguments& args, graph::NodeLog& log) {
                        have_command ? command.msg.requested_mode() : commanded,
                        have_command && command.msg.overridden(),
                        have_command ? command.msg.shield_state() : -1, out);
-    out.header().step(k);
-    out.header().sim_time_ns(science.msg.header().sim_time_ns());
-    out.command_step(have_command ? k : -1);
-    out.safe_mode(!have_command);
-    if (!config_w.publish(out))
-      log.error("publishing /fsw/config step " + std::to_string(k) + " failed");
-    heartbeat.set_step(k, science.msg.header().sim_time_ns());
-    if (!have_command && !in_safe_mode) {
-      log.info("no /shield/command for step " + std::to_string(k) + " within " +
-               std::to_string(std::chrono::duration<double>(command_deadline).count()) +
-               " s: safe mode (" + p.text("safe_mode") + ")");
-      heartbeat.set_state(msg::NODE_SAFE_MODE, "no command");
-      in_safe_mode = true;
-    } else if (have_command && in_safe_mode) {
-      log.info("commands are back at step " + std::to_string(k) + ": leaving safe mode");
-      heartbeat.set_state(msg::NODE_RUNNING);
-      in_safe_mode = false;
-    }
+    graph::publish_step_config(config_w, heartbeat, k, science.msg.header().sim_time_ns(),
+                               have_command, "/shield/command",
+                               std::chrono::duration<double>(command_deadline).count(),
+                               p.text("safe_mode"), in_safe_mode, out, log);
     gate.finished(k);
     science.ready = false;
     command.ready = false;

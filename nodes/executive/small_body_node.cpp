@@ -19,6 +19,7 @@
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/small_body_messages.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
+#include "nodes/graph/step_io.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/time.hpp"
 
@@ -124,24 +125,11 @@ int run_small_body_executive(const launch::NodeArguments& args, NodeLog& log) {
     }
     record.waypoint_change_time_s = exec.waypoints().last_change_time_s();
     fill_small_body_config(config, record, setup.scenario.waypoint_radius_m, out);
-    out.header().step(k);
-    out.header().sim_time_ns(science.msg.header().sim_time_ns());
-    out.command_step(have_command ? k : -1);
-    out.safe_mode(!have_command);
-    if (!config_w.publish(out))
-      log.error("publishing /fsw/config step " + std::to_string(k) + " failed");
-    heartbeat.set_step(k, science.msg.header().sim_time_ns());
-    if (!have_command && !in_safe_mode) {
-      log.info("no /shield/command and /nav/estimate for step " + std::to_string(k) + " within " +
-               std::to_string(deadline_s) + " s: safe mode (charge" +
-               (estimate.ready ? ")" : ", holding the waypoint on the raw measurement)"));
-      heartbeat.set_state(msg::NODE_SAFE_MODE, "no command");
-      in_safe_mode = true;
-    } else if (have_command && in_safe_mode) {
-      log.info("commands are back at step " + std::to_string(k) + ": leaving safe mode");
-      heartbeat.set_state(msg::NODE_RUNNING);
-      in_safe_mode = false;
-    }
+    publish_step_config(
+        config_w, heartbeat, k, science.msg.header().sim_time_ns(), have_command,
+        "/shield/command and /nav/estimate", deadline_s,
+        estimate.ready ? "charge" : "charge, holding the waypoint on the raw measurement",
+        in_safe_mode, out, log);
     gate.finished(k);
     science.ready = measurement.ready = estimate.ready = command.ready = false;
   }

@@ -6,12 +6,15 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <optional>
 #include <span>
 #include <string>
 #include <string_view>
 
+#include "corvus/msg/fsw.h"
 #include "corvus/msg/ground.h"
+#include "corvus/msg/health.h"
 #include "corvus/msg/policy.h"
 #include "corvus/msg/shield.h"
 #include "nodes/graph/message_checks.hpp"
@@ -114,6 +117,36 @@ void publish_shield_verdict(CommandWriter& command_w, EventWriter& event_w, std:
        safety.state_name(v.state) + "'; commanded '" + safety.action_name(v.action) + "'")
           .c_str();
   if (!event_w.publish(event)) log.error("publishing /shield/event failed");
+}
+
+/// The executive's end of step k: stamps and publishes `out` (the configuration of step k, on
+/// the command of k or, without one, on the safe mode), and logs the transitions into and out of
+/// the safe mode once each, keeping the heartbeat's state with them. `why_safe` completes "safe
+/// mode (...)" in the log.
+template <class ConfigWriter, class Heartbeat>
+void publish_step_config(ConfigWriter& config_w, Heartbeat& heartbeat, std::int64_t k,
+                         std::int64_t sim_time_ns, bool have_command, std::string_view missing,
+                         double deadline_s, std::string_view why_safe, bool& in_safe_mode,
+                         msg::FswConfig& out, NodeLog& log) {
+  out.header().step(k);
+  out.header().sim_time_ns(sim_time_ns);
+  out.command_step(have_command ? k : -1);
+  out.safe_mode(!have_command);
+  if (!config_w.publish(out))
+    log.error("publishing /fsw/config step " + std::to_string(k) + " failed");
+  heartbeat.set_step(k, sim_time_ns);
+  if (!have_command && !in_safe_mode) {
+    char within[48];
+    std::snprintf(within, sizeof within, " within %g s", deadline_s);
+    log.info("no " + std::string(missing) + " for step " + std::to_string(k) + within +
+             ": safe mode (" + std::string(why_safe) + ")");
+    heartbeat.set_state(msg::NODE_SAFE_MODE, "no command");
+    in_safe_mode = true;
+  } else if (have_command && in_safe_mode) {
+    log.info("commands are back at step " + std::to_string(k) + ": leaving safe mode");
+    heartbeat.set_state(msg::NODE_RUNNING);
+    in_safe_mode = false;
+  }
 }
 
 /// A launch file's scripted outage `id` (1, 2, ...) as /ground/outage carries it.
