@@ -47,10 +47,12 @@ int run_small_body_executive(const launch::NodeArguments& args, NodeLog& log) {
   if (!wait_for_readers(config_w, 1 + observers, log)) return dds::shutdown_requested() ? 0 : 1;
   Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, waking<msg::Clock>(wake));
-  dds::Reader science_r(participant, dds::topics::sim_science, waking<msg::Science>(wake));
+  dds::Reader science_r(participant, dds::topics::sim_science,
+                        waking<msg::Science>(wake, deep_history_qos()));
   dds::Reader measurement_r(participant, dds::topics::sim_measurement,
-                            waking<msg::Measurement>(wake));
-  dds::Reader estimate_r(participant, dds::topics::nav_estimate, waking<msg::Estimate>(wake));
+                            waking<msg::Measurement>(wake, deep_history_qos()));
+  dds::Reader estimate_r(participant, dds::topics::nav_estimate,
+                         waking<msg::Estimate>(wake, deep_history_qos()));
   dds::Reader command_r(participant, dds::topics::shield_command,
                         waking<msg::Command>(wake, deep_history_qos()));
   heartbeat.set_state(msg::NODE_RUNNING);

@@ -87,7 +87,8 @@ int run_small_body_ground(const launch::NodeArguments& args, NodeLog& log) {
   dds::Writer outage_w(participant, dds::topics::ground_outage);
   Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, waking<msg::Clock>(wake));
-  dds::Reader outage_r(participant, dds::topics::ground_outage, waking<msg::Outage>(wake));
+  dds::Reader outage_r(participant, dds::topics::ground_outage,
+                       waking<msg::Outage>(wake, deep_history_qos()));
 
   msg::Schedule schedule;
   schedule.header().source() = args.name.c_str();

@@ -58,7 +58,8 @@ int run_small_body_nav(const launch::NodeArguments& args, NodeLog& log) {
   if (!wait_for_readers(estimate_w, 4 + observers, log)) return dds::shutdown_requested() ? 0 : 1;
   Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, waking<msg::Clock>(wake));
-  dds::Reader meas_r(participant, dds::topics::sim_measurement, waking<msg::Measurement>(wake));
+  dds::Reader meas_r(participant, dds::topics::sim_measurement,
+                     waking<msg::Measurement>(wake, deep_history_qos()));
   dds::Reader truth_r(participant, dds::topics::sim_truth,
                       waking<msg::Truth>(wake, reliable_truth_qos()));
   heartbeat.set_state(msg::NODE_RUNNING, mode);

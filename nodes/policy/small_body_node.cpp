@@ -58,10 +58,14 @@ int run_small_body_policy(const launch::NodeArguments& args, NodeLog& log) {
   if (!wait_for_readers(request_w, 1 + observers, log)) return dds::shutdown_requested() ? 0 : 1;
   Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, waking<msg::Clock>(wake));
-  dds::Reader estimate_r(participant, dds::topics::nav_estimate, waking<msg::Estimate>(wake));
-  dds::Reader science_r(participant, dds::topics::sim_science, waking<msg::Science>(wake));
-  dds::Reader resources_r(participant, dds::topics::sim_resources, waking<msg::Resources>(wake));
-  dds::Reader schedule_r(participant, dds::topics::ground_schedule, waking<msg::Schedule>(wake));
+  dds::Reader estimate_r(participant, dds::topics::nav_estimate,
+                         waking<msg::Estimate>(wake, deep_history_qos()));
+  dds::Reader science_r(participant, dds::topics::sim_science,
+                        waking<msg::Science>(wake, deep_history_qos()));
+  dds::Reader resources_r(participant, dds::topics::sim_resources,
+                          waking<msg::Resources>(wake, deep_history_qos()));
+  dds::Reader schedule_r(participant, dds::topics::ground_schedule,
+                         waking<msg::Schedule>(wake, deep_history_qos()));
   heartbeat.set_state(msg::NODE_RUNNING, policy_name);
 
   StepGate gate;

@@ -57,9 +57,12 @@ int run_small_body_shield(const launch::NodeArguments& args, NodeLog& log) {
   dds::Reader clock_r(participant, dds::topics::sim_clock, waking<msg::Clock>(wake));
   dds::Reader request_r(participant, dds::topics::policy_request,
                         waking<msg::Request>(wake, deep_history_qos()));
-  dds::Reader resources_r(participant, dds::topics::sim_resources, waking<msg::Resources>(wake));
-  dds::Reader science_r(participant, dds::topics::sim_science, waking<msg::Science>(wake));
-  dds::Reader estimate_r(participant, dds::topics::nav_estimate, waking<msg::Estimate>(wake));
+  dds::Reader resources_r(participant, dds::topics::sim_resources,
+                          waking<msg::Resources>(wake, deep_history_qos()));
+  dds::Reader science_r(participant, dds::topics::sim_science,
+                        waking<msg::Science>(wake, deep_history_qos()));
+  dds::Reader estimate_r(participant, dds::topics::nav_estimate,
+                         waking<msg::Estimate>(wake, deep_history_qos()));
   heartbeat.set_state(msg::NODE_RUNNING);
 
   StepGate gate;

@@ -71,7 +71,8 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
   truth_options.qos = graph::reliable_truth_qos();
   dds::Writer truth_w(participant, dds::topics::sim_truth, truth_options);
   graph::Wakeup wake;
-  dds::Reader config_r(participant, dds::topics::fsw_config, graph::waking<msg::FswConfig>(wake));
+  dds::Reader config_r(participant, dds::topics::fsw_config,
+                       graph::waking<msg::FswConfig>(wake, graph::deep_history_qos()));
   // The policy's name, for the summary (as `corvus eval` names the policy file).
   std::mutex policy_mutex;
   std::string policy_name = "graph";

@@ -66,10 +66,12 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
   truth_options.qos = reliable_truth_qos();
   dds::Writer truth_w(participant, dds::topics::sim_truth, truth_options);
   Wakeup wake;
-  dds::Reader config_r(participant, dds::topics::fsw_config, waking<msg::FswConfig>(wake));
+  dds::Reader config_r(participant, dds::topics::fsw_config,
+                       waking<msg::FswConfig>(wake, deep_history_qos()));
   dds::Reader estimate_r(participant, dds::topics::nav_estimate,
                          waking<msg::Estimate>(wake, deep_history_qos()));
-  dds::Reader schedule_r(participant, dds::topics::ground_schedule, waking<msg::Schedule>(wake));
+  dds::Reader schedule_r(participant, dds::topics::ground_schedule,
+                         waking<msg::Schedule>(wake, deep_history_qos()));
   dds::Reader request_r(participant, dds::topics::policy_request,
                         waking<msg::Request>(wake, deep_history_qos()));
   std::string policy_name = "graph";  // the policy file's name, from its requests

@@ -15,7 +15,7 @@
 //     completes.
 // The references are independent of the graph: the in-process environment, the prescribed DSN
 // schedule (window k = [k 86400 − 10000, k 86400) s), P0 = diag(b²/3) of Sec. II.E, and what this
-// test saw on the topics. This file owns DDS domain ids 220, 221, 222, 223, 228 and 229.
+// test saw on the topics. This file owns DDS domain ids 220, 221, 222, 223, 228, 229 and 230.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -23,6 +23,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -56,6 +57,7 @@ constexpr int kNominalDomain = 220;
 constexpr int kOutageDomain = 221;
 constexpr int kEkfDomain = 222;
 constexpr int kNavigationModeDomain = 223;
+constexpr int kRogueDomain = 230;
 constexpr int kLateJoinerDomain = 228;
 constexpr int kNavDrillDomain = 229;
 constexpr std::uint64_t kSeed = 1000;  // the launch files' seed
@@ -330,6 +332,63 @@ TEST(SmallBodyGraph, NavigationModeMissionMatchesTheInProcessRun) {
   ASSERT_EQ(bins.size(), ref.covariance_bins.size());
   for (std::size_t b = 0; b < bins.size(); ++b)
     EXPECT_EQ(bins[b].get<long>(), ref.covariance_bins[b].steps) << b;
+}
+
+TEST(SmallBodyGraph, RoguePublisherIsRejectedAndMissionUnaffected) {
+  // Malformed samples on the topics the small_body nodes take: a NaN estimate, a configuration
+  // for a waypoint off the grid, a schedule whose window ends before it starts, an outage of a
+  // station that is not a DSN station. Each is refused with a reason; the mission is the
+  // in-process one.
+  TempDir dir("corvus_sb_rogue_");
+  cdds::ParticipantOptions po;
+  po.name = "rogue";
+  po.domain_id = kRogueDomain;
+  cdds::Participant rogue(po);
+  cdds::Writer estimates(rogue, cdds::topics::nav_estimate);
+  cdds::Writer configs(rogue, cdds::topics::fsw_config);
+  cdds::Writer schedules(rogue, cdds::topics::ground_schedule);
+  cdds::Writer outages(rogue, cdds::topics::ground_outage);
+  msg::Schedule bad_schedule;
+  bad_schedule.header().source() = "rogue";
+  bad_schedule.revision(99);
+  bad_schedule.windows().resize(1);
+  bad_schedule.windows()[0].start_ns(2'000'000'000'000);
+  bad_schedule.windows()[0].end_ns(1'000'000'000'000);
+  msg::Outage bad_outage;
+  bad_outage.header().source() = "rogue";
+  bad_outage.outage_id(7);
+  bad_outage.station() = "Boulder";
+  bad_outage.start_ns(0);
+  bad_outage.end_ns(1'000'000'000'000'000);
+  std::atomic<bool> stop{false};
+  std::thread spammer([&] {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    msg::Estimate e;
+    e.header().source() = "rogue";
+    e.state({nan, 0.0, 0.0, 0.0, 0.0, 0.0});
+    e.covariance(std::vector<double>(36, 1.0));
+    msg::FswConfig c;
+    c.header().source() = "rogue";
+    c.waypoint(99);
+    c.duration_ns(2'000'000'000'000);
+    while (!stop.load()) {
+      estimates.publish(e);
+      configs.publish(c);
+      std::this_thread::sleep_for(2ms);
+    }
+  });
+  ASSERT_TRUE(schedules.publish(bad_schedule));
+  ASSERT_TRUE(outages.publish(bad_outage));
+  std::this_thread::sleep_for(200ms);  // the rogue writers match before the graph starts
+  const Mission m = launch(kSource / "launch_configs/small_body.yaml", dir, kRogueDomain);
+  stop = true;
+  spammer.join();
+  expect_same_mission(m, in_process({}, {}));
+  EXPECT_NE(m.output.find("station 'Boulder' is not a DSN station"), std::string::npos);
+  EXPECT_NE(m.output.find("window 0: end not after start"), std::string::npos);
+  const bool estimate_rejected = m.output.find("non-finite estimate") != std::string::npos;
+  const bool config_rejected = m.output.find("waypoint 99 is not in 0..35") != std::string::npos;
+  EXPECT_TRUE(estimate_rejected || config_rejected) << "no rogue stream sample was rejected";
 }
 
 // ---- the outage drill ---------------------------------------------------------------------------
