@@ -44,7 +44,11 @@ QosSpec qos_spec(QosKind kind) {
     case QosKind::state_stream:
       s.reliable = true;
       s.transient_local = false;
-      s.depth = 16;
+      // A RELIABLE KEEP_LAST writer drops a sample a matched reader has not acknowledged once its
+      // history is full. A lockstep graph publishes a step about every millisecond, and a slow
+      // reader (the recorder of `corvus launch --record` writing SQLite, on a loaded 2-core
+      // machine) can lag it by tens of steps: 256 steps of slack.
+      s.depth = 256;
       break;
     case QosKind::telemetry:
       s.reliable = false;
