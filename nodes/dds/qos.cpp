@@ -123,6 +123,12 @@ fdds::DataWriterQos writer_qos(const QosSpec& s) {
                                            ? to_duration(s.liveliness_lease / 4)
                                            : eprosima::fastrtps::c_TimeInfinite;
   q.publish_mode().kind = fdds::SYNCHRONOUS_PUBLISH_MODE;
+  // A sample sent to a reader that has not yet matched this writer (discovery is asymmetric: the
+  // writer can see the reader first) is dropped there and resent once the reader NACKs it after
+  // the writer's next heartbeat. Fast DDS's default heartbeat period is 3 s, longer than a node's
+  // command deadline: a step-0 sample caught by that start-up race put a lockstep graph in safe
+  // mode under load. 50 ms bounds the resend well under every deadline.
+  if (s.reliable) q.reliable_writer_qos().times.heartbeatPeriod = Duration_t(0, 50'000'000);
   return q;
 }
 
