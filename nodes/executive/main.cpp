@@ -119,6 +119,7 @@ int run_executive(const launch::NodeArguments& args, graph::NodeLog& log) {
                                have_command, "/shield/command",
                                std::chrono::duration<double>(command_deadline).count(),
                                p.text("safe_mode"), in_safe_mode, out, log);
+    graph::settle_for_observers(config_w, observers, log);
     gate.finished(k);
     science.ready = false;
     command.ready = false;

@@ -132,6 +132,7 @@ int run_small_body_executive(const launch::NodeArguments& args, NodeLog& log) {
         "/shield/command and /nav/estimate", deadline_s,
         estimate.ready ? "charge" : "charge, holding the waypoint on the raw measurement",
         in_safe_mode, out, log);
+    settle_for_observers(config_w, observers, log);
     gate.finished(k);
     science.ready = measurement.ready = estimate.ready = command.ready = false;
   }

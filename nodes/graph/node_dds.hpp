@@ -42,12 +42,24 @@ inline dds::QosOverrides reliable_truth_qos() {
   return q;
 }
 
-/// KEEP_LAST 64 on a reader (history depth is not matched against the writer's): lockstep inputs
-/// survive a burst of other samples on the topic until the node takes them.
+/// KEEP_LAST 400 (the most Fast DDS keeps per instance) on a reader (history depth is not matched
+/// against the writer's): lockstep inputs survive a burst of other samples on the topic (a rogue
+/// publisher's flood while the node is descheduled on a loaded machine) until the node takes them.
 inline dds::QosOverrides deep_history_qos() {
   dds::QosOverrides q;
-  q.depth = 64;
+  q.depth = dds::kMaxDepth;
   return q;
+}
+
+/// With a recorder (or another declared observer) on the graph, a node waits for every reader to
+/// acknowledge its step output before it moves on: /shield/command and /fsw/config keep one sample
+/// (a late joiner gets the latest), so a recorder lagging one step would otherwise lose one.
+template <class W>
+void settle_for_observers(W& writer, int observers, NodeLog& log) {
+  if (observers <= 0) return;
+  if (!writer.wait_for_acknowledgments(std::chrono::seconds(1)))
+    log.error("a reader of " + std::string(writer.topic().name) +
+              " did not acknowledge within 1 s");
 }
 
 /// Waits (bounded by kMatchTimeout) until `count` readers of `writer` are matched. False on

@@ -108,6 +108,7 @@ int run_shield(const launch::NodeArguments& args, graph::NodeLog& log) {
                                        allowed};
     graph::publish_shield_verdict(command_w, event_w, k, request.msg.header().sim_time_ns(),
                                   verdict, safety, tm.view(), command, event, log);
+    graph::settle_for_observers(command_w, observers, log);
     heartbeat.set_step(k, command.header().sim_time_ns());
     gate.finished(k);
     request.ready = resources.ready = estimate.ready = false;

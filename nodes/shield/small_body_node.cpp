@@ -123,6 +123,7 @@ int run_small_body_shield(const launch::NodeArguments& args, NodeLog& log) {
     const ShieldVerdict verdict{requested, d.action, d.overridden, enabled ? d.state : -1, allowed};
     publish_shield_verdict(command_w, event_w, k, request.msg.header().sim_time_ns(), verdict,
                            safety, tm.view(), command, event, log);
+    settle_for_observers(command_w, observers, log);
     heartbeat.set_step(k, command.header().sim_time_ns());
     gate.finished(k);
     request.ready = resources.ready = science.ready = estimate.ready = false;
