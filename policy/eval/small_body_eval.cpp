@@ -1,5 +1,5 @@
-#include "policy/ppo/trainer.hpp"
 #include "policy/eval/small_body_eval.hpp"
+#include "policy/ppo/trainer.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -385,17 +385,12 @@ sim::DsnOutage parse_small_body_outage(std::string_view spec) {
     throw config::ConfigError(prefix +
                               "expected STATION:START_S:DURATION_S (sim seconds), e.g. "
                               "all:249200:10000");
-  std::string station = fields[0];
-  for (char& c : station) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   sim::DsnOutage outage;
-  if (station == "all") {
-    outage.stations = sim::small_body::all_dsn_stations;
-  } else if (const auto id = sim::small_body::dsn_station_by_name(station)) {
-    outage.stations = sim::small_body::station_bit(*id);
-  } else {
+  const auto stations = sim::small_body::dsn_stations_by_name(fields[0]);
+  if (!stations)
     throw config::ConfigError(prefix + "station '" + fields[0] +
                               "' is not one of: canberra, goldstone, madrid, all");
-  }
+  outage.stations = *stations;
   double start = 0.0, duration = 0.0;
   if (!parse_number(fields[1], start) || start < 0.0)
     throw config::ConfigError(prefix + "START_S '" + fields[1] + "': expected sim seconds >= 0");
