@@ -21,6 +21,12 @@ Eigen::Vector3d limit_wheel_torque(const Eigen::Vector3d& commanded_n_m,
   return u;
 }
 
+Eigen::Vector3d scale_to_torque_limit(const Eigen::Vector3d& commanded_n_m, double max_torque_n_m) {
+  const double largest = commanded_n_m.cwiseAbs().maxCoeff();
+  return largest > max_torque_n_m ? Eigen::Vector3d(commanded_n_m * (max_torque_n_m / largest))
+                                  : commanded_n_m;
+}
+
 double wheel_power_w(const Eigen::Vector3d& wheel_speed_rad_s,
                      const Eigen::Vector3d& wheel_torque_n_m, const ReactionWheelParams& params) {
   const double inv_eta = 1.0 / params.elec_to_mech_efficiency;

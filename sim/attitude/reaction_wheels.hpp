@@ -24,6 +24,13 @@ Eigen::Vector3d limit_wheel_torque(const Eigen::Vector3d& commanded_n_m,
                                    const Eigen::Vector3d& wheel_speed_rad_s,
                                    const ReactionWheelParams& params);
 
+/// The commanded motor torques scaled by min(1, max_torque / max_i |u_i|): the largest component
+/// is brought to the limit and the vector keeps its direction. Per-wheel clipping alone
+/// (limit_wheel_torque) turns a saturated command towards a corner of the torque cube, up to
+/// 54.7° from the feedback's direction; near a 180° slew with stored wheel momentum that corner
+/// can hold the body in a limit cycle (small_body, tests/unit/attitude_control_test.cpp).
+Eigen::Vector3d scale_to_torque_limit(const Eigen::Vector3d& commanded_n_m, double max_torque_n_m);
+
 /// Electrical power of the three wheels: sum_i (base + max(0, Omega_i u_i) / eta). Regenerative
 /// braking (Omega_i u_i < 0) is neglected: a braking wheel draws only its base power, it never
 /// returns energy to the bus.

@@ -89,6 +89,11 @@ attitude:                       # Sec. II.L: locationPointing -> mrpFeedback -> 
                                 # wheel torque; the authors' "low" fidelity). A speed option only
   k_n_m: 7.0                    # unstated: the authors' mrpFeedback K (no integral term, Ki < 0)
   p_n_m_s: 35.0                 # unstated: the authors' mrpFeedback P
+  torque_saturation: keep_direction  # chosen: a command beyond the 0.2 N.m limit is scaled so its
+                                # largest wheel torque is at the limit (direction kept). per_wheel
+                                # clips each wheel alone (the RW effector by itself): near 180 deg
+                                # from the reference with ~24 N.m.s in the wheels that leaves the
+                                # body in a limit cycle (2 of 100 starts; attitude_control_test)
 
 waypoints:                      # Sec. II.B, II.H
   radius_m: 750.0               # r_w = 3 R_ast

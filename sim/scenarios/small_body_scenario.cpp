@@ -153,6 +153,10 @@ SmallBodyScenario parse_small_body_scenario(const config::Document& doc) {
                          : SmallBodyAttitudeModel::prescribed;
   s.attitude_gains.k_n_m = att.positive("k_n_m");
   s.attitude_gains.p_n_m_s = att.positive("p_n_m_s");
+  s.torque_saturation =
+      att.choice("torque_saturation", {"keep_direction", "per_wheel"}) == "keep_direction"
+          ? WheelTorqueSaturation::keep_direction
+          : WheelTorqueSaturation::per_wheel;
   att.finish();
 
   const config::Section wp = root.section("waypoints");

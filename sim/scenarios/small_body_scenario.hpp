@@ -27,6 +27,12 @@ enum class SmallBodyAttitudeModel {
   prescribed,  ///< the body follows the reference exactly (no slew, no wheel torque)
 };
 
+/// How a motor-torque command beyond the wheels' limit is saturated (`attitude.torque_saturation`).
+enum class WheelTorqueSaturation {
+  keep_direction,  ///< the command scaled so its largest component is at the limit (default)
+  per_wheel,       ///< each wheel clipped on its own (Basilisk's rwStateEffector alone)
+};
+
 /// What the measurement at each decision boundary carries (`observation`).
 enum class SmallBodyObservation {
   truth,  ///< the true Hill state (the paper's nominal observation, Table 7)
@@ -62,6 +68,7 @@ struct SmallBodyScenario {
   ReactionWheelParams wheels{};
   SmallBodyAttitudeModel attitude_model = SmallBodyAttitudeModel::rigid_body;
   MrpFeedbackGains attitude_gains{};
+  WheelTorqueSaturation torque_saturation = WheelTorqueSaturation::keep_direction;
 
   // Waypoints and their control (Sec. II.B, II.D, II.H; eqs. 7-8). control holds K1, K2, the
   // dead bands (used when a configuration asks for them) and the ΔV budget of Table 5.

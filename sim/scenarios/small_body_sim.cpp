@@ -424,8 +424,12 @@ void SmallBodySim::advance(const SmallBodyConfiguration& config) {
           mrp_feedback_control_torque(error, attitude_.omega_bn_b_rad_s, rigid_body_.inertia(),
                                       rigid_body_.wheel_momentum_b(attitude_),
                                       Eigen::Vector3d::Zero(), scenario_.attitude_gains);
-      wheel_torque = limit_wheel_torque(wheel_motor_torque_min_norm(torque_b),
-                                        attitude_.wheel_speed_rad_s, scenario_.wheels);
+      const Eigen::Vector3d command = wheel_motor_torque_min_norm(torque_b);
+      wheel_torque =
+          limit_wheel_torque(scenario_.torque_saturation == WheelTorqueSaturation::keep_direction
+                                 ? scale_to_torque_limit(command, scenario_.wheels.max_torque_n_m)
+                                 : command,
+                             attitude_.wheel_speed_rad_s, scenario_.wheels);
     } else {
       // Prescribed attitude: the body is the reference frame (its rate, ~Ḟ, is neglected).
       attitude_.sigma_bn = reference.sigma_rn;

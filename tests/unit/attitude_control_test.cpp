@@ -114,6 +114,88 @@ TEST(ReactionWheels, PowerWithoutRegeneration) {
   EXPECT_DOUBLE_EQ(wheel_power_w(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), kWheels), 15.0);
 }
 
+TEST(ReactionWheels, ScaledCommandKeepsItsDirection) {
+  const Eigen::Vector3d command(0.5, -0.25, 0.1);
+  const Eigen::Vector3d u = scale_to_torque_limit(command, 0.2);
+  EXPECT_NEAR(u.cwiseAbs().maxCoeff(), 0.2, 1e-15);
+  EXPECT_LT(u.cross(command).norm(), 1e-15);
+  EXPECT_GT(u.dot(command), 0.0);
+  EXPECT_NEAR(u[1], -0.1, 1e-15);  // 0.25 * 0.2 / 0.5
+  EXPECT_NEAR(u[2], 0.04, 1e-15);
+  // Within the limit the command is untouched.
+  EXPECT_EQ(scale_to_torque_limit(Eigen::Vector3d(0.2, -0.1, 0.0), 0.2),
+            Eigen::Vector3d(0.2, -0.1, 0.0));
+  // Per-wheel clipping of the same command is a cube corner's direction instead.
+  const Eigen::Vector3d clipped = limit_wheel_torque(command, Eigen::Vector3d::Zero(), kWheels);
+  EXPECT_GT(std::acos(clipped.normalized().dot(command.normalized())), 0.3);
+}
+
+// Near-half-turn slews with the momentum the small_body wheels can hold (the speeds of the Table 8
+// failure, -105/-228/-163 rad/s, about 24 N m s; the authors' HR16 wheels, 6000 rpm), stepped as
+// the small_body sim steps them: the feedback at 1-s control periods held over one 1-s RK4 step.
+struct HalfTurnSlews {
+  int limit_cycles = 0;               ///< starts still beyond |sigma_BR| 0.9 after 2000 s
+  double longest_to_tolerance_s = 0;  ///< the slowest start to reach |sigma_BR| < 0.1
+  double max_momentum_drift = 0.0;    ///< max |H_N(t) - H_N(0)| / |H_N(0)|
+};
+
+HalfTurnSlews half_turn_slews(bool keep_direction) {
+  const ReactionWheelParams wheels{0.0796, 0.2, 6000.0 * 2.0 * kPi / 60.0, 0.4, 0.5};
+  const RigidBodyWithWheels body(spacecraft_inertia(), wheels);
+  const AttitudeReference ref{Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(),
+                              Eigen::Vector3d::Zero()};
+  constexpr int kStarts = 100;
+  HalfTurnSlews out;
+  for (int i = 0; i < kStarts; ++i) {
+    // Rotation axes on a Fibonacci lattice, each start 179 deg from the reference, at rest.
+    const double z = 1.0 - (2.0 * i + 1.0) / kStarts;
+    const double phi = i * kPi * (3.0 - std::sqrt(5.0));
+    const Eigen::Vector3d axis(std::sqrt(1.0 - z * z) * std::cos(phi),
+                               std::sqrt(1.0 - z * z) * std::sin(phi), z);
+    AttitudeState state{axis * std::tan(179.0 * kPi / 180.0 / 4.0), Eigen::Vector3d::Zero(),
+                        Eigen::Vector3d(-105.0, -228.0, -163.0)};
+    const Eigen::Vector3d h_n0 = body.total_angular_momentum_n(state);
+    double reached_s = -1.0;
+    double sigma_norm = 1.0;
+    for (int k = 0; k < 2000; ++k) {
+      const AttitudeTrackingError error =
+          attitude_tracking_error(state.sigma_bn, state.omega_bn_b_rad_s, ref);
+      sigma_norm = error.sigma_br.norm();
+      if (reached_s < 0.0 && sigma_norm < 0.1) reached_s = k;
+      const Eigen::Vector3d command = wheel_motor_torque_min_norm(mrp_feedback_control_torque(
+          error, state.omega_bn_b_rad_s, body.inertia(), body.wheel_momentum_b(state),
+          Eigen::Vector3d::Zero(), kGains));
+      const Eigen::Vector3d u = limit_wheel_torque(
+          keep_direction ? scale_to_torque_limit(command, wheels.max_torque_n_m) : command,
+          state.wheel_speed_rad_s, wheels);
+      body.step(state, u, Eigen::Vector3d::Zero(), 1.0);
+      out.max_momentum_drift =
+          std::max(out.max_momentum_drift,
+                   (body.total_angular_momentum_n(state) - h_n0).norm() / h_n0.norm());
+    }
+    if (sigma_norm > 0.9) ++out.limit_cycles;
+    out.longest_to_tolerance_s =
+        std::max(out.longest_to_tolerance_s, reached_s < 0.0 ? 1e9 : reached_s);
+  }
+  return out;
+}
+
+TEST(ClosedLoop, HalfTurnWithStoredMomentumNeedsTheCommandsDirection) {
+  // Per-wheel clipping: the feedback's cube-corner torque and the gyroscopic torque w x h (up to
+  // ~0.6 N m at the rates the slew reaches, three times the limit) hold some starts near 180 deg
+  // for the whole 2000-s mode step (2 of these 100; seed 1000 of Table 8 met one and emptied the
+  // battery). Scaled commands bring every start inside the imaging tolerance well within a step.
+  const HalfTurnSlews clipped = half_turn_slews(false);
+  const HalfTurnSlews scaled = half_turn_slews(true);
+  EXPECT_GE(clipped.limit_cycles, 1);
+  EXPECT_EQ(scaled.limit_cycles, 0);
+  EXPECT_LT(scaled.longest_to_tolerance_s, 1000.0);
+  // Internal torques only: H_N is conserved up to RK4 truncation at the 1-s step (measured 6e-5;
+  // 3e-6 with two 0.5-s steps, the fourth-order ratio).
+  EXPECT_LT(scaled.max_momentum_drift, 1e-4);
+  EXPECT_LT(clipped.max_momentum_drift, 1e-4);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Guidance and tracking error.
 

@@ -172,10 +172,14 @@ TEST(SmallBodyScenario, TheFileCarriesThePapersTables) {
 }
 
 TEST(SmallBodyScenario, OverridesApplyAndEveryRefusalNamesTheFileAndKey) {
-  const SmallBodyScenario noisy =
-      load_small_body_scenario("", {"observation=noisy", "attitude.model=prescribed"});
+  const SmallBodyScenario noisy = load_small_body_scenario(
+      "",
+      {"observation=noisy", "attitude.model=prescribed", "attitude.torque_saturation=per_wheel"});
   EXPECT_EQ(noisy.observation, SmallBodyObservation::noisy);
   EXPECT_EQ(noisy.attitude_model, SmallBodyAttitudeModel::prescribed);
+  EXPECT_EQ(noisy.torque_saturation, WheelTorqueSaturation::per_wheel);
+  EXPECT_EQ(load_small_body_scenario("", {}).torque_saturation,
+            WheelTorqueSaturation::keep_direction);
 
   const std::vector<std::pair<std::string, std::string>> refusals = {
       {"spacecraft.massa=1",
@@ -185,6 +189,7 @@ TEST(SmallBodyScenario, OverridesApplyAndEveryRefusalNamesTheFileAndKey) {
       {"spacecraft.mass_kg=heavy", "spacecraft.mass_kg: expected a finite number"},
       {"observation=maybe", "observation: 'maybe' is not one of: truth, noisy"},
       {"attitude.model=magic", "attitude.model: 'magic' is not one of"},
+      {"attitude.torque_saturation=clip", "attitude.torque_saturation: 'clip' is not one of"},
       {"episode.control_step_s=1.5", "episode.control_step_s: must be a whole multiple"},
       {"episode.science_step_s=2.5", "episode.science_step_s: must be a whole multiple"},
       {"control.velocity_gain_s=2", "control.velocity_gain_s: K2"},
