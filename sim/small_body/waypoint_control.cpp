@@ -4,6 +4,11 @@
 
 namespace corvus::sim::small_body {
 
+Eigen::Vector3d dead_zone(const Eigen::Vector3d& error, double band) {
+  const double norm = error.norm();
+  return norm <= band ? Eigen::Vector3d::Zero() : Eigen::Vector3d(error * (1.0 - band / norm));
+}
+
 WaypointController::WaypointController(const HillDynamics& dynamics,
                                        const WaypointControlParameters& parameters)
     : dynamics_(dynamics), parameters_(parameters) {
@@ -25,8 +30,8 @@ Eigen::Vector3d WaypointController::command(const AsteroidOrbitState& frame,
   Eigen::Vector3d dx1 = x.head<3>() - reference_.head<3>();  // Δx1
   Eigen::Vector3d dx2 = x.tail<3>() - reference_.tail<3>();  // Δx2
   // Dead band around the state errors (Sec. II.D): no correction of errors within the noise.
-  if (dx1.norm() <= parameters_.position_dead_band_m) dx1.setZero();
-  if (dx2.norm() <= parameters_.velocity_dead_band_m_s) dx2.setZero();
+  dx1 = dead_zone(dx1, parameters_.position_dead_band_m);
+  dx2 = dead_zone(dx2, parameters_.velocity_dead_band_m_s);
   // Eq. 7.
   return -(dynamics_.natural_acceleration(frame, x) -
            dynamics_.natural_acceleration(frame, reference_)) -

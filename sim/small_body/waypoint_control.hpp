@@ -22,6 +22,11 @@
 
 namespace corvus::sim::small_body {
 
+/// The dead-zone nonlinearity on a vector error: zero while |e| ≤ band, else e (1 − band / |e|),
+/// the error beyond the band in its own direction. Continuous at the edge, so the control does not
+/// jump there (a threshold that switches the whole error on at |e| = band would).
+Eigen::Vector3d dead_zone(const Eigen::Vector3d& error, double band);
+
 struct WaypointControlParameters {
   Eigen::Matrix3d position_gain_s2 = 5e-4 * Eigen::Matrix3d::Identity();  // eq. 8: [K1]
   Eigen::Matrix3d velocity_gain_s = Eigen::Matrix3d::Identity();          // eq. 8: [K2]

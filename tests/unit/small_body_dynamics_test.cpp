@@ -536,11 +536,22 @@ TEST(WaypointControl, DeadBandDropsFeedbackOnErrorsWithinIt) {
   const HillState inside =
       make_state(r_ref + Eigen::Vector3d(3.0, -2.0, 1.0), Eigen::Vector3d(4e-4, 0, 0));
   EXPECT_LT((controller.command(t, inside) - gravity_difference(inside)).norm(), 1e-18);
-  // Outside the position band: the proportional term is back, K1 Δr = 5e-4 · (6, 0, 0).
+  // Outside the position band the dead zone passes the error beyond it: K1 (6 − 5) m along x,
+  // and the velocity error 3e-3 m/s beyond its 1e-3 band, K2 · 2e-3 m/s along y.
   const HillState outside =
-      make_state(r_ref + Eigen::Vector3d(6.0, 0.0, 0.0), Eigen::Vector3d::Zero());
-  const Eigen::Vector3d want = gravity_difference(outside) - 5e-4 * Eigen::Vector3d(6.0, 0.0, 0.0);
-  EXPECT_LT((controller.command(t, outside) - want).norm(), 1e-18);
+      make_state(r_ref + Eigen::Vector3d(6.0, 0.0, 0.0), Eigen::Vector3d(0.0, 3e-3, 0.0));
+  const Eigen::Vector3d want = gravity_difference(outside) - 5e-4 * Eigen::Vector3d(1.0, 0.0, 0.0) -
+                               Eigen::Vector3d(0.0, 2e-3, 0.0);
+  EXPECT_LT((controller.command(t, outside) - want).norm(), 1e-15);
+  // Continuous at the edge: the feedback just past the band is K1 times the excess, not K1 · 5 m
+  // (a threshold there made the control chatter on noisy estimates and tripled Table 7's ΔV).
+  const HillState edge =
+      make_state(r_ref + Eigen::Vector3d(0.0, 0.0, 5.0 + 1e-6), Eigen::Vector3d::Zero());
+  EXPECT_LT((controller.command(t, edge) - gravity_difference(edge)).norm(), 5e-4 * 1e-6 * 1.001);
+  EXPECT_EQ(dead_zone(Eigen::Vector3d(0.0, 0.0, -2.0), 2.0), Eigen::Vector3d::Zero());
+  EXPECT_LT(
+      (dead_zone(Eigen::Vector3d(3.0, 0.0, -4.0), 1.0) - Eigen::Vector3d(2.4, 0.0, -3.2)).norm(),
+      1e-15);
   // No allocation in a control step.
   const std::uint64_t before = heap_allocation_count();
   Eigen::Vector3d sum = Eigen::Vector3d::Zero();

@@ -292,6 +292,34 @@ TEST(SmallBodyObservation, TheEnvironmentFillsEachVariantFromItsSource) {
   }
 }
 
+TEST(SmallBodyObservation, HoldingAWaypointOnNoisyMeasurementsCostsAboutTheHoverDeltaV) {
+  // Holding a waypoint at r = 3 R_ast costs |u| ≈ μ/r² (eq. 7 settles with K1 Δr = f(x_ref)):
+  // 4.892 / 750² m/s² over a 2000-s step, 0.0174 m/s. On the truth that is all; on the Table 2
+  // measurement with the dead band, the flight software's state jumps by the ~9-m error at each
+  // boundary and the dead zone lets the controller chase only the part beyond 5 m (the paper:
+  // 9.5 m/s with simpleNav against 9.4 on the truth, Table 7).
+  const double hover_per_step = kMu / (3.0 * kRadius * 3.0 * kRadius) * 2000.0;
+  for (const bool noisy : {false, true}) {
+    SmallBodyEnv env = make_env(
+        noisy ? std::vector<std::string>{"mdp.observation=noisy"} : std::vector<std::string>{},
+        false);
+    env.reset(1000);
+    constexpr int kSteps = 40;
+    for (int k = 0; k < kSteps; ++k)
+      ASSERT_FALSE(env.step(act(SmallBodyAction::charge)).terminated);
+    const double per_step = env.sim().telemetry().delta_v_used_m_s / kSteps;
+    std::printf("[ metric ] hold on %s: %.5f m/s per step (hover %.5f)\n",
+                noisy ? "noisy" : "truth", per_step, hover_per_step);
+    if (noisy) {
+      // Measured 1.28x; a threshold dead band (the whole error switched on at 5 m) gave 3.9x.
+      EXPECT_LT(per_step, 1.5 * hover_per_step);
+      EXPECT_GT(per_step, hover_per_step);  // the noise does cost something
+    } else {
+      EXPECT_NEAR(per_step, hover_per_step, 1e-3 * hover_per_step);
+    }
+  }
+}
+
 // ============================================================================== executive
 
 TEST(SmallBodyExecutive, ModesBecomeConfigurationsWithTheWaypointRuleAndTheFlightState) {
