@@ -6,6 +6,7 @@
 // step it sees. Without a command for step k within command_deadline_s it flies its safe mode
 // (charge: sun pointing, instruments and transmitter off, the waypoint held) with safe_mode =
 // true, on the estimate if there is one, else on the step's raw measurement (navigation is down).
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <optional>
@@ -32,9 +33,12 @@ int run_small_body_executive(const launch::NodeArguments& args, NodeLog& log) {
     throw config::ConfigError("corvus-executive --param: safe_mode: '" + p.text("safe_mode") +
                               "': the small_body executive's safe mode is charge");
   const double deadline_s = p.number("command_deadline_s");
-  const auto command_deadline = seconds(deadline_s);
+  auto command_deadline = seconds(deadline_s);
   const policy::SmallBodySetup setup = load_small_body_setup(p);
   const int actions = small_body_action_count(setup);
+  const double shortest_mode_s =
+      std::min({setup.scenario.nominal_mode_duration_s, setup.scenario.map_mode_duration_s,
+                setup.scenario.navigation_mode_duration_s});
   executive::SmallBodyExecutive exec(setup.scenario,
                                      policy::small_body_flight_state(setup.mdp.observation),
                                      setup.mdp.navigation_action);
@@ -79,7 +83,15 @@ int run_small_body_executive(const launch::NodeArguments& args, NodeLog& log) {
 
   while (!done && !dds::shutdown_requested()) {
     wake.wait(std::chrono::milliseconds(20));
-    if (take_clocks(clock_r, clock, gate, log, [](const msg::Clock&) {})) done = true;
+    // Paced, a configuration matters only if it reaches the sim within its step: the deadline is
+    // at most half the wall time of the shortest mode (the sim holds the last configuration past
+    // the end of its step, and with a longer deadline safe mode would come too late to be flown).
+    const auto on_clock = [&](const msg::Clock& c) {
+      if (c.time_mode() != msg::TIME_MODE_PACED || !(c.pace_rate() > 0.0)) return;
+      const double half_step_s = 0.5 * shortest_mode_s / c.pace_rate();
+      if (half_step_s < deadline_s) command_deadline = seconds(half_step_s);
+    };
+    if (take_clocks(clock_r, clock, gate, log, on_clock)) done = true;
     if (done) break;
     if (drain_into(science_r, science_scratch, science, gate, log, check_small_body_science) > 0)
       science_arrival = std::chrono::steady_clock::now();

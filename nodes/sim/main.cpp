@@ -26,6 +26,7 @@
 #include "nodes/graph/mission_stats.hpp"
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/node_runtime.hpp"
+#include "nodes/graph/paced_schedule.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
 #include "nodes/graph/step_io.hpp"
 #include "policy/env/earth_imaging_env.hpp"
@@ -258,54 +259,36 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
     // ticks clock_hz times a wall second, each tick on its own schedule, carrying the sim time it
     // stands for. A step is integrated as soon as its configuration arrives, or at its end
     // holding the last configuration.
-    const double step_wall_s = scenario.decision_step_s / rate;
-    const double tick_wall_s = 1.0 / clock_hz;
-    const auto at = [&](double wall_s) {
-      return wall_start + std::chrono::duration_cast<steady_clock::duration>(
-                              std::chrono::duration<double>(wall_s));
-    };
-    std::int64_t tick = 1;
+    graph::PacedSchedule pace(rate, clock_hz);
+    const double dt = scenario.decision_step_s;
     std::int64_t k = 0;
-    stats.clock_published(seconds_since(wall_start));
+    stats.clock_published(pace.lateness_s(0.0));
     auto published = steady_clock::now();
     if (!publish_boundary(false)) log.error("publishing step 0 failed");
     bool flown = false;
-    while (true) {
-      const double end_s = static_cast<double>(k + 1) * step_wall_s;
-      // Ticks that coincide with the boundary (within 1 us) are the boundary's own clock.
-      while (static_cast<double>(tick) * tick_wall_s <= static_cast<double>(k) * step_wall_s)
-        ++tick;
-      const double tick_s = static_cast<double>(tick) * tick_wall_s;
-      const bool tick_first = tick_s < end_s - 1e-6;
-      const auto wake_at = at(tick_first ? tick_s : end_s);
-      while (steady_clock::now() < wake_at && !dds::shutdown_requested()) {
-        const auto left = wake_at - steady_clock::now();
-        wake.wait(std::min<steady_clock::duration>(left, std::chrono::milliseconds(20)));
-        if (take_config(k, flown)) {
-          stats.config_received(k, seconds_since(published), config_msg.safe_mode());
-          fly_step(&config_msg);
-          flown = true;
-        }
-      }
-      if (dds::shutdown_requested()) {
-        log.info("shutdown requested at step " + std::to_string(k) + "; no summary written");
-        return 0;
-      }
-      if (tick_first) {
-        clock.header().step(k);
-        clock.header().sim_time_ns(std::llround(tick_s * rate * 1e9));
-        clock.episode_done(false);
-        stats.clock_published(seconds_since(at(tick_s)));
-        if (!clock_w.publish(clock)) log.error("publishing a /sim/clock tick failed");
-        ++tick;
-        continue;
-      }
-      // End of step k.
-      if (take_config(k, flown)) {  // arrived at the last moment
+    const auto poll = [&] {
+      if (take_config(k, flown)) {
         stats.config_received(k, seconds_since(published), config_msg.safe_mode());
         fly_step(&config_msg);
         flown = true;
       }
+    };
+    const auto tick = [&](double sim_s) {
+      clock.header().step(k);
+      clock.header().sim_time_ns(std::llround(sim_s * 1e9));
+      clock.episode_done(false);
+      stats.clock_published(pace.lateness_s(sim_s));
+      if (!clock_w.publish(clock)) log.error("publishing a /sim/clock tick failed");
+    };
+    while (true) {
+      const double end_s = static_cast<double>(k + 1) * dt;
+      if (!pace.wait_until(
+              static_cast<double>(k) * dt, [end_s] { return end_s; }, wake, poll, tick)) {
+        log.info("shutdown requested at step " + std::to_string(k) + "; no summary written");
+        return 0;
+      }
+      // End of step k.
+      poll();  // arrived at the last moment
       if (!flown) {
         stats.config_missing(k);
         log.error("no /fsw/config for step " + std::to_string(k) +
@@ -315,7 +298,7 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
       if (done) break;
       k = world.telemetry().step;
       flown = false;
-      stats.clock_published(seconds_since(at(end_s)));  // lateness of the schedule, not of DDS
+      stats.clock_published(pace.lateness_s(end_s));  // lateness of the schedule, not of DDS
       published = steady_clock::now();
       if (!publish_boundary(false)) log.error("publishing step " + std::to_string(k) + " failed");
     }

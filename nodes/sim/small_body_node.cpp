@@ -1,12 +1,18 @@
 // corvus-sim for small_body (seed paper 001; DESIGN.md "One decision step, as data", "Time"):
-// the SmallBodySim as a node, in lockstep. Per decision step k it publishes /sim/clock,
+// the SmallBodySim as a node. Per decision step k it publishes /sim/clock,
 // /sim/measurement, /sim/resources, /sim/science and /sim/truth for k, takes /fsw/config of k,
 // applies the newest /ground/schedule (the DSN windows with the outages in force), integrates the
 // step and books it as SmallBodyEnv::step does (reward eq. 18, failure eq. 19, the 7-day horizon).
-// Without a configuration within config_deadline_s it holds the last one and says so. The final
+// - lockstep: waits for /fsw/config of k (config_deadline_s); on a miss it holds the last
+//   configuration and says so.
+// - paced: boundary k is published when its sim time is due (wall t0 + t_k / rate) and the sim
+//   never waits; /sim/clock also ticks clock_hz times a wall second. The configuration of k is
+//   flown the moment it arrives (the step then ends at t_k + its mode's duration); with none by
+//   the end of the held configuration's step, the held one is flown and counted missing. The final
 // boundary is published in full, so navigation reports its last estimate (the position error of
 // the last step); then /sim/clock says episode_done, the mission summary (the JSON of `corvus eval
 // --scenario small_body --episodes 1` plus the "graph" object) is written and the node exits 0.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
@@ -23,6 +29,7 @@
 #include "nodes/dds/typed_endpoint.hpp"
 #include "nodes/graph/mission_stats.hpp"
 #include "nodes/graph/node_dds.hpp"
+#include "nodes/graph/paced_schedule.hpp"
 #include "nodes/graph/small_body_messages.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
 #include "nodes/graph/step_io.hpp"
@@ -40,9 +47,9 @@ constexpr int kMaxSteps = 700;
 int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
   const launch::ParameterSet& p = args.parameters;
   const int observers = static_cast<int>(p.unsigned_integer("observers"));
-  if (p.text("mode") != "lockstep")
-    throw config::ConfigError("corvus-sim --param: mode: '" + p.text("mode") +
-                              "': small_body flies lockstep only");
+  const bool paced = p.text("mode") == "paced";
+  const double rate = paced ? p.number("rate") : 0.0;
+  const double clock_hz = paced ? p.number("clock_hz") : 0.0;
   const std::uint64_t seed = p.unsigned_integer("seed");
   const auto config_deadline = seconds(p.number("config_deadline_s"));
   const std::string summary = p.has("summary") ? p.text("summary") : std::string();
@@ -134,7 +141,8 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
   clock.scenario() = "small_body";
   clock.episode_seed(seed);
   clock.last_step(-1);  // the steps last 1000-4000 s: the count is not known ahead
-  clock.time_mode(msg::TIME_MODE_LOCKSTEP);
+  clock.time_mode(paced ? msg::TIME_MODE_PACED : msg::TIME_MODE_LOCKSTEP);
+  clock.pace_rate(rate);
   msg::Measurement meas;
   meas.header().source() = args.name.c_str();
   msg::Resources res;
@@ -146,7 +154,10 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
   msg::FswConfig config_msg;
   msg::FswConfig scratch;
   msg::Estimate estimate;
-  MissionGraphStats stats(0.0, kMaxSteps);
+  // Paced: clock_hz ticks a wall second over the horizon, plus the boundaries and slack.
+  MissionGraphStats stats(
+      rate, kMaxSteps,
+      paced ? static_cast<std::size_t>(scenario.horizon_s / rate * clock_hz) + kMaxSteps + 16 : 0);
   int steps = 0;
   int missed = 0;
   bool done = false;
@@ -213,8 +224,8 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
   const auto check_config = [actions](const msg::FswConfig& m) {
     return check_small_body_config(m, actions);
   };
-  const auto take_config = [&](std::int64_t k) {
-    return take_step_config(config_r, scratch, config_msg, k, false, stats, log, check_config);
+  const auto take_config = [&](std::int64_t k, bool flown) {
+    return take_step_config(config_r, scratch, config_msg, k, flown, stats, log, check_config);
   };
 
   // Before any configuration arrives the held one is the safe mode's: charge on the waypoint.
@@ -235,31 +246,10 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
     metrics.add(info, after);
     pending = false;
   };
-  while (true) {
-    const std::int64_t k = world.telemetry().step;
-    if (!publish_boundary(false)) log.error("publishing step " + std::to_string(k) + " failed");
-    const auto published = steady_clock::now();
-    if (done || steps >= kMaxSteps) {
-      // The final boundary: navigation's last estimate books the last step.
-      estimate_of(k, config_deadline);
-      if (pending) book_pending(k);
-      break;
-    }
-    bool have = false;
-    const auto deadline = published + config_deadline;
-    while (!have && !dds::shutdown_requested() && steady_clock::now() < deadline) {
-      wake.wait(std::chrono::milliseconds(20));
-      have = take_config(k);
-    }
-    if (dds::shutdown_requested()) {
-      log.info("shutdown requested at step " + std::to_string(k) + "; no summary written");
-      return 0;
-    }
-    // A live navigation published step k's estimate before the configuration came.
-    estimate_of(k, have && !config_msg.safe_mode() ? std::chrono::milliseconds(200)
-                                                   : std::chrono::milliseconds(0));
-    if (pending) book_pending(k);
-    take_schedule();  // an outage announced meanwhile takes effect from this step
+  // Books step k on the configuration taken (`have`, in config_msg) or, without one, the held
+  // configuration (as DESIGN.md "Time" says, and reported), and integrates it as
+  // SmallBodyEnv::step does. `published` is when boundary k went out.
+  const auto fly_step = [&](std::int64_t k, bool have, steady_clock::time_point published) {
     info = policy::SmallBodyStepInfo{};
     info.step = k;
     sim::SmallBodyConfiguration config;
@@ -286,9 +276,6 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
     } else {
       ++missed;
       stats.config_missing(k);
-      log.error("no /fsw/config for step " + std::to_string(k) + " within " +
-                std::to_string(p.number("config_deadline_s")) +
-                " s; holding the last configuration");
       heartbeat.set_state(msg::NODE_SAFE_MODE, "no /fsw/config: holding the last configuration");
       config = held;
       info.requested_action = info.commanded_action = held.mode;
@@ -318,6 +305,104 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
     done = terminated || truncated;
     after = tm;
     pending = true;
+  };
+  // Before step k is flown: navigation's estimate of k books the step that ended at k (a live
+  // navigation publishes it before the configuration), then the newest schedule is applied (an
+  // outage announced meanwhile takes effect from this step).
+  const auto before_step = [&](std::int64_t k, std::chrono::nanoseconds estimate_grace) {
+    estimate_of(k, estimate_grace);
+    if (pending) book_pending(k);
+    take_schedule();
+  };
+  const auto final_boundary = [&](std::int64_t k) {
+    return done || steps >= kMaxSteps ? (estimate_of(k, config_deadline), true) : false;
+  };
+
+  if (!paced) {
+    while (true) {
+      const std::int64_t k = world.telemetry().step;
+      if (!publish_boundary(false)) log.error("publishing step " + std::to_string(k) + " failed");
+      const auto published = steady_clock::now();
+      if (final_boundary(k)) {  // navigation's last estimate books the last step
+        if (pending) book_pending(k);
+        break;
+      }
+      bool have = false;
+      const auto deadline = published + config_deadline;
+      while (!have && !dds::shutdown_requested() && steady_clock::now() < deadline) {
+        wake.wait(std::chrono::milliseconds(20));
+        have = take_config(k, false);
+      }
+      if (dds::shutdown_requested()) {
+        log.info("shutdown requested at step " + std::to_string(k) + "; no summary written");
+        return 0;
+      }
+      before_step(k, have && !config_msg.safe_mode() ? std::chrono::milliseconds(200)
+                                                     : std::chrono::milliseconds(0));
+      if (!have)
+        log.error("no /fsw/config for step " + std::to_string(k) + " within " +
+                  std::to_string(p.number("config_deadline_s")) +
+                  " s; holding the last configuration");
+      fly_step(k, have, published);
+    }
+  } else {
+    // Paced: boundary k is due at its sim time; the step is flown when its configuration comes,
+    // and ends at its own end (t_k + the mode's duration); without one it ends at the held
+    // configuration's end, flown on the held configuration.
+    PacedSchedule pace(rate, clock_hz);
+    const double t_start_s = world.time_s();
+    std::int64_t k = world.telemetry().step;
+    bool flown = false;
+    double begin_s = 0.0;
+    stats.clock_published(pace.lateness_s(0.0));
+    auto published = steady_clock::now();
+    if (!publish_boundary(false)) log.error("publishing step 0 failed");
+    const auto poll = [&] {
+      if (flown || !take_config(k, false)) return;
+      // The estimate of k, if it is not in yet, only while the step still has wall time.
+      const auto left = pace.due(begin_s + held.duration_s) - steady_clock::now();
+      before_step(k, !config_msg.safe_mode()
+                         ? std::clamp<std::chrono::nanoseconds>(
+                               std::chrono::duration_cast<std::chrono::nanoseconds>(left),
+                               std::chrono::nanoseconds(0), std::chrono::milliseconds(200))
+                         : std::chrono::nanoseconds(0));
+      fly_step(k, true, published);
+      flown = true;
+    };
+    const auto tick = [&](double sim_s) {
+      clock.header().step(k);
+      clock.header().sim_time_ns(std::llround((t_start_s + sim_s) * 1e9));
+      clock.episode_done(false);
+      stats.clock_published(pace.lateness_s(sim_s));
+      if (!clock_w.publish(clock)) log.error("publishing a /sim/clock tick failed");
+    };
+    // Until a configuration is flown the step ends with the held one's duration.
+    const auto end_s = [&] {
+      return flown ? world.time_s() - t_start_s : begin_s + held.duration_s;
+    };
+    while (true) {
+      if (!pace.wait_until(begin_s, end_s, wake, poll, tick)) {
+        log.info("shutdown requested at step " + std::to_string(k) + "; no summary written");
+        return 0;
+      }
+      poll();  // arrived at the last moment
+      if (!flown) {
+        before_step(k, std::chrono::milliseconds(0));
+        log.error("no /fsw/config for step " + std::to_string(k) +
+                  " before its end; holding the last configuration");
+        fly_step(k, false, published);
+      }
+      k = world.telemetry().step;
+      begin_s = world.time_s() - t_start_s;
+      flown = false;
+      stats.clock_published(pace.lateness_s(begin_s));  // lateness of the schedule, not of DDS
+      published = steady_clock::now();
+      if (!publish_boundary(false)) log.error("publishing step " + std::to_string(k) + " failed");
+      if (final_boundary(k)) {
+        if (pending) book_pending(k);
+        break;
+      }
+    }
   }
   const double wall_s = std::chrono::duration<double>(steady_clock::now() - wall_start).count();
   stats.finish(steps, wall_s);

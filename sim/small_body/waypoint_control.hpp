@@ -9,7 +9,8 @@
 // asteroid at 750 m). That is eq. 7 as written.
 //
 // The optional dead band (Sec. II.D, used with noisy state measurements; the paper sets it to the
-// 1σ of Table 2) drops the proportional (derivative) term while |Δx1| (|Δx2|) is within it.
+// 1σ of Table 2) is the dead-zone nonlinearity on each error: zero within it, the part beyond it
+// outside (dead_zone below).
 //
 // ΔV is accounted as ∫|u| dt (the authors' environment sums |F| dt / m over the control steps);
 // the budget is Table 5's 40 m/s. The control is held constant over each step (zero-order hold):

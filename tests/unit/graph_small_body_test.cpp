@@ -15,7 +15,7 @@
 //     completes.
 // The references are independent of the graph: the in-process environment, the prescribed DSN
 // schedule (window k = [k 86400 − 10000, k 86400) s), P0 = diag(b²/3) of Sec. II.E, and what this
-// test saw on the topics. This file owns DDS domain ids 220, 221, 222, 223, 228, 229 and 230.
+// test saw on the topics. This file owns DDS domain ids 220, 221, 222, 223, 228, 229, 230 and 231.
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -60,6 +60,7 @@ constexpr int kNavigationModeDomain = 223;
 constexpr int kRogueDomain = 230;
 constexpr int kLateJoinerDomain = 228;
 constexpr int kNavDrillDomain = 229;
+constexpr int kPacedDomain = 231;
 constexpr std::uint64_t kSeed = 1000;  // the launch files' seed
 constexpr int kDownlink = 10;          // Sec. II.H: action 10, downlink
 
@@ -332,6 +333,35 @@ TEST(SmallBodyGraph, NavigationModeMissionMatchesTheInProcessRun) {
   ASSERT_EQ(bins.size(), ref.covariance_bins.size());
   for (std::size_t b = 0; b < bins.size(); ++b)
     EXPECT_EQ(bins[b].get<long>(), ref.covariance_bins[b].steps) << b;
+}
+
+// Paced (hardware-in-the-loop style) at 20,000 x wall clock: the seven days take 30.24 s, a
+// 1000-s navigation step 50 ms and a 2000-s step 100 ms, against the graph's answer in about a
+// millisecond. No configuration is late, so the mission is the lockstep one, and the boundaries
+// and /sim/clock ticks kept their wall schedule.
+TEST(SmallBodyGraph, PacedMissionKeepsItsScheduleAndMatchesTheInProcessRun) {
+  TempDir dir("corvus_sb_paced_");
+  const Mission m =
+      launch(kSource / "launch_configs/small_body.yaml", dir, kPacedDomain, {"--pace", "20000"});
+  const policy::SmallBodyEpisodeMetrics ref = in_process({}, {});
+  expect_same_mission(m, ref);
+  const nlohmann::json& g = m.summary.at("graph");
+  EXPECT_EQ(g.at("time_mode"), "paced");
+  EXPECT_EQ(g.at("rate"), 20000.0);
+  EXPECT_EQ(g.at("steps").get<int>(), ref.steps);
+  EXPECT_EQ(g.at("configs_late"), 0) << m.output;
+  EXPECT_EQ(g.at("configs_missing"), 0) << m.output;
+  // The schedule, not the graph's speed: the episode's sim time over the rate.
+  const double sim_s = ref.days * 86400.0;
+  EXPECT_NEAR(g.at("wall_s").get<double>(), sim_s / 20000.0, 0.3);
+  // Every boundary and at least the ticks between them (10 a wall second, less the ones that
+  // fall on a boundary) were published on their schedule.
+  const nlohmann::json& lateness = m.summary.at("graph").at("clock_lateness_ms");
+  EXPECT_GT(lateness.at("count").get<int>(), ref.steps + 1);
+  EXPECT_LT(lateness.at("p50").get<double>(), 5.0);
+  std::printf("paced x20000: wall %.3f s, step latency p50 %.3f ms, clock lateness p99 %.3f ms\n",
+              g.at("wall_s").get<double>(), g.at("step_latency_ms").at("p50").get<double>(),
+              lateness.at("p99").get<double>());
 }
 
 TEST(SmallBodyGraph, RoguePublisherIsRejectedAndMissionUnaffected) {
