@@ -356,11 +356,6 @@ std::string hex_hash(std::uint64_t h) {
 namespace {
 
 // A `corvus launch` run: the launcher is this executable, its output goes to `log`.
-struct LaunchRun {
-  launch::ExitStatus status;
-  double wall_s = 0.0;  // spawn to exit
-};
-
 // /sim/clock arrivals in this process: (arrival on the steady clock, sim time of the sample).
 class ClockRecorder {
  public:

@@ -700,72 +700,6 @@ void shape_cells(const Value& shape, const Value* v, std::vector<std::string>& o
   }
 }
 
-std::string joined_names(const Value& structure) {
-  std::string out;
-  for (const auto& [name, unused] : structure.fields) out += (out.empty() ? "" : ", ") + name;
-  return out;
-}
-
-bool parse_element_index(std::string_view s, std::size_t& index) {
-  if (s.empty()) return false;
-  const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), index);
-  return ec == std::errc() && p == s.data() + s.size();
-}
-
-// Why a --fields entry names no field of the shape ("" if it names one). Paths walk structs by
-// field name and arrays and sequences by element index, as the column names do. Against the bare
-// schema (`sequences_known` false: its sequences are empty), any index of a sequence is accepted
-// and what follows it is not checked.
-std::string field_problem(const Value& shape, std::string_view path, bool sequences_known) {
-  if (path.empty()) return "no field '' (an empty name)";
-  const Value* node = &shape;
-  std::string walked;
-  bool more = true;
-  while (more) {
-    const std::size_t dot = path.find('.');
-    more = dot != std::string_view::npos;
-    const std::string_view part = path.substr(0, dot);
-    path = more ? path.substr(dot + 1) : std::string_view{};
-    const std::string here = child_path(walked, part);
-    std::size_t index = 0;
-    switch (node->kind) {
-      case Value::Kind::structure: {
-        const Value* next = node->field(part);
-        if (next == nullptr) {
-          return "no field '" + here + "' (" +
-                 (walked.empty() ? "fields" : "'" + walked + "' has") + ": " + joined_names(*node) +
-                 ")";
-        }
-        node = next;
-        break;
-      }
-      case Value::Kind::array:
-        if (!parse_element_index(part, index) || index >= node->items.size()) {
-          return "no field '" + here + "' ('" + walked + "' is an array of " +
-                 std::to_string(node->items.size()) + " elements)";
-        }
-        node = &node->items[index];
-        break;
-      case Value::Kind::sequence:
-        if (!parse_element_index(part, index)) {
-          return "no field '" + here + "' ('" + walked + "' is a sequence: expected an index)";
-        }
-        if (!sequences_known) return {};
-        if (index >= node->items.size()) {
-          return "no column '" + here + "' (the longest '" + walked + "' in the bag has " +
-                 std::to_string(node->items.size()) + " elements)";
-        }
-        node = &node->items[index];
-        break;
-      case Value::Kind::number:
-      case Value::Kind::string:
-        return "no field '" + here + "' ('" + walked + "' is not a struct)";
-    }
-    walked = here;
-  }
-  return {};
-}
-
 bool has_prefix(std::string_view column, std::string_view field) {
   return column == field ||
          (column.size() > field.size() && column.substr(0, field.size()) == field &&
@@ -842,7 +776,7 @@ BagCsv export_bag_csv(const std::string& bag_dir, const std::string& topic,
   // A field the type does not have is refused before any message is read.
   const Value schema = type->schema();
   for (const std::string& field : fields) {
-    const std::string problem = field_problem(schema, field, false);
+    const std::string problem = field_path_problem(schema, field, false);
     if (!problem.empty()) {
       throw ArgumentError("--fields " + field + ": " + topic + " (" + type_name + ") has " +
                           problem);
@@ -892,7 +826,7 @@ BagCsv export_bag_csv(const std::string& bag_dir, const std::string& topic,
   } else {
     std::vector<bool> taken(all_columns.size(), false);
     for (const std::string& field : fields) {
-      const std::string problem = field_problem(shape, field, true);
+      const std::string problem = field_path_problem(shape, field, true);
       if (!problem.empty()) {
         throw ArgumentError("--fields " + field + ": " + topic + " (" + type_name + ") has " +
                             problem);

@@ -72,59 +72,105 @@ std::string format_double(double x) {
 
 namespace {
 
-bool parse_index(std::string_view s, std::size_t& index) {
+bool parse_element_index(std::string_view s, std::size_t& index) {
   if (s.empty()) return false;
   const auto [p, ec] = std::from_chars(s.data(), s.data() + s.size(), index);
   return ec == std::errc() && p == s.data() + s.size();
 }
 
-std::string field_names(const Value& v) {
+std::string joined_names(const Value& structure) {
   std::string out;
-  for (const auto& [n, unused] : v.fields) out += (out.empty() ? "" : ", ") + n;
+  for (const auto& [name, unused] : structure.fields) out += (out.empty() ? "" : ", ") + name;
   return out;
+}
+
+// What a walk knows of the sequences it meets.
+enum class Sequences {
+  unknown,         ///< a bare schema: empty, any index is accepted and the walk stops there
+  of_message,      ///< one message's
+  longest_in_bag,  ///< the longest of each in a bag (bag export's shape)
+};
+
+// The one walk of a dotted path: structs by field name, arrays and sequences by element index.
+// Returns the node, or nullptr with why.
+const Value* walk_path(const Value& root, std::string_view path, Sequences sequences,
+                       std::string& problem) {
+  if (path.empty()) {
+    problem = "no field '' (an empty name)";
+    return nullptr;
+  }
+  const Value* node = &root;
+  std::string walked;
+  bool more = true;
+  while (more) {
+    const std::size_t dot = path.find('.');
+    more = dot != std::string_view::npos;
+    const std::string_view part = path.substr(0, dot);
+    path = more ? path.substr(dot + 1) : std::string_view{};
+    const std::string here = walked.empty() ? std::string(part) : walked + "." + std::string(part);
+    std::size_t index = 0;
+    switch (node->kind) {
+      case Value::Kind::structure: {
+        const Value* next = node->field(part);
+        if (next == nullptr) {
+          problem = "no field '" + here + "' (" +
+                    (walked.empty() ? "fields" : "'" + walked + "' has") + ": " +
+                    joined_names(*node) + ")";
+          return nullptr;
+        }
+        node = next;
+        break;
+      }
+      case Value::Kind::array:
+        if (!parse_element_index(part, index) || index >= node->items.size()) {
+          problem = "no field '" + here + "' ('" + walked + "' is an array of " +
+                    std::to_string(node->items.size()) + " elements)";
+          return nullptr;
+        }
+        node = &node->items[index];
+        break;
+      case Value::Kind::sequence:
+        if (!parse_element_index(part, index)) {
+          problem = "no field '" + here + "' ('" + walked + "' is a sequence: expected an index)";
+          return nullptr;
+        }
+        if (sequences == Sequences::unknown) return node;
+        if (index >= node->items.size()) {
+          const std::string n = std::to_string(node->items.size());
+          problem = sequences == Sequences::of_message
+                        ? "no field '" + here + "' ('" + walked + "' has " + n +
+                              " elements in this message)"
+                        : "no column '" + here + "' (the longest '" + walked + "' in the bag has " +
+                              n + " elements)";
+          return nullptr;
+        }
+        node = &node->items[index];
+        break;
+      case Value::Kind::number:
+      case Value::Kind::string:
+        problem = "no field '" + here + "' ('" + walked + "' is not a struct)";
+        return nullptr;
+    }
+    walked = here;
+  }
+  return node;
 }
 
 }  // namespace
 
 const Value* select_field(const Value& root, std::string_view path, std::string* error) {
-  const Value* node = &root;
-  std::string walked;
-  while (!path.empty()) {
-    const std::size_t dot = path.find('.');
-    const std::string_view part = path.substr(0, dot);
-    path = dot == std::string_view::npos ? std::string_view{} : path.substr(dot + 1);
-    const std::string here = walked.empty() ? std::string(part) : walked + "." + std::string(part);
-    std::size_t index = 0;
-    if (node->kind == Value::Kind::structure) {
-      const Value* next = node->field(part);
-      if (next == nullptr) {
-        if (error != nullptr) {
-          *error = "no field '" + here + "'" +
-                   (walked.empty() ? "" : " ('" + walked + "' has: " + field_names(*node) + ")") +
-                   (walked.empty() ? " (fields: " + field_names(*node) + ")" : "");
-        }
-        return nullptr;
-      }
-      node = next;
-    } else if (node->kind == Value::Kind::array && parse_index(part, index)) {
-      if (index >= node->items.size()) {
-        if (error != nullptr) {
-          *error = "'" + here + "': index out of range (" + walked + " has " +
-                   std::to_string(node->items.size()) + " elements)";
-        }
-        return nullptr;
-      }
-      node = &node->items[index];
-    } else {
-      if (error != nullptr) {
-        *error = "no field '" + here + "' ('" + walked + "' is " +
-                 (node->kind == Value::Kind::sequence ? "a sequence" : "not a struct") + ")";
-      }
-      return nullptr;
-    }
-    walked = here;
-  }
+  std::string problem;
+  const Value* node = walk_path(root, path, Sequences::of_message, problem);
+  if (node == nullptr && error != nullptr) *error = problem;
   return node;
+}
+
+std::string field_path_problem(const Value& shape, std::string_view path,
+                               bool longest_sequences_known) {
+  std::string problem;
+  const Sequences sequences =
+      longest_sequences_known ? Sequences::longest_in_bag : Sequences::unknown;
+  return walk_path(shape, path, sequences, problem) == nullptr ? problem : std::string();
 }
 
 // ---- YAML ---------------------------------------------------------------------------------------

@@ -77,9 +77,17 @@ Value to_value(const T& x) {
   return v;
 }
 
-/// The node at a dotted path ("header.step", "position_m.1": indices select array elements), or
-/// nullptr. `error` (if given) receives why the path does not resolve.
+/// The node at a dotted path ("header.step", "position_m.1", "probabilities.3": indices select
+/// array and sequence elements), or nullptr. `error` (if given) receives why the path does not
+/// resolve (an index beyond this message's sequence, for one).
 const Value* select_field(const Value& root, std::string_view path, std::string* error = nullptr);
+
+/// Why `path` names no field of `shape` ("" if it names one), walking as select_field does.
+/// Without `longest_sequences_known` the shape is a bare schema (empty sequences): any index of a
+/// sequence is accepted and what follows it is not checked. With it, the shape's sequences are the
+/// longest of a bag's messages (bag export) and an index beyond one is a problem.
+std::string field_path_problem(const Value& shape, std::string_view path,
+                               bool longest_sequences_known);
 
 /// YAML block lines, ending in '\n', as ros2 topic echo prints a message (without the "---").
 /// A scalar root prints as its value alone.

@@ -196,11 +196,11 @@ std::uint64_t topic_echo(const EchoOptions& options, std::ostream& out, const St
   check_topic_name(options.topic);
   const MessageType& type = require_message_type(options.topic);
   const Value schema = type.schema();
-  const Value* selected = &schema;
   if (!options.field.empty()) {
-    std::string why;
-    selected = select_field(schema, options.field, &why);
-    if (selected == nullptr) {
+    // Against the bare schema an index into a sequence cannot be checked (its length is each
+    // message's); a message whose sequence is shorter prints nothing.
+    const std::string why = field_path_problem(schema, options.field, false);
+    if (!why.empty()) {
       throw ArgumentError("--field " + options.field + ": " + ros_type_name(type.topic->type_name) +
                           " has " + why);
     }
@@ -235,7 +235,7 @@ std::uint64_t topic_echo(const EchoOptions& options, std::ostream& out, const St
     const Value* v = options.field.empty() ? &message : select_field(message, options.field);
     if (v == nullptr) continue;  // an index beyond this message's sequence
     if (options.csv) {
-      if (printed == 0) out << csv_header(*selected, options.field) << "\n";
+      if (printed == 0) out << csv_header(*v, options.field) << "\n";
       out << csv_row(*v) << "\n";
     } else {
       out << to_yaml(*v) << "---\n";

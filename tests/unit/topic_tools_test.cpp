@@ -269,6 +269,21 @@ TEST(TopicFormat, FieldPathsSelectAndExplain) {
   EXPECT_NE(why.find("header.stp"), std::string::npos) << why;
   EXPECT_NE(why.find("sim_time_ns"), std::string::npos) << why;  // lists what there is
   EXPECT_EQ(ct::select_field(v, "scenario.x", &why), nullptr);
+  // Sequences index like arrays; past this message's length is no field.
+  msg::Request r;
+  r.probabilities({0.25, 0.75});
+  const ct::Value request = ct::to_value(r);
+  ASSERT_NE(ct::select_field(request, "probabilities.1"), nullptr);
+  EXPECT_EQ(ct::select_field(request, "probabilities.1")->text, "0.75");
+  EXPECT_EQ(ct::select_field(request, "probabilities.2", &why), nullptr);
+  EXPECT_EQ(why, "no field 'probabilities.2' ('probabilities' has 2 elements in this message)");
+  // Against the bare schema any index of a sequence passes; a malformed one does not.
+  const ct::Value schema = ct::to_value(msg::Request{});
+  EXPECT_EQ(ct::field_path_problem(schema, "probabilities.7", false), "");
+  EXPECT_EQ(ct::field_path_problem(schema, "probabilities.x", false),
+            "no field 'probabilities.x' ('probabilities' is a sequence: expected an index)");
+  EXPECT_EQ(ct::field_path_problem(schema, "header.step.x", false),
+            "no field 'header.step.x' ('header.step' is not a struct)");
 }
 
 TEST(TopicEcho, RefusesUnknownTopicsAndFieldsBeforeTouchingDds) {
