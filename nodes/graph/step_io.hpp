@@ -4,6 +4,7 @@
 // carries it. The scenario bodies differ only in the checks and values they pass in.
 #pragma once
 
+#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include "corvus/msg/health.h"
 #include "corvus/msg/policy.h"
 #include "corvus/msg/shield.h"
+#include "nodes/dds/shutdown.hpp"
 #include "nodes/graph/message_checks.hpp"
 #include "nodes/graph/mission_stats.hpp"
 #include "nodes/graph/node_runtime.hpp"
@@ -73,6 +75,19 @@ bool take_step_config(R& reader, msg::FswConfig& scratch, msg::FswConfig& out, s
     }
   }
   return got;
+}
+
+/// Lockstep: waits for the configuration of the step just published, calling take() on every
+/// wake-up (or every 20 ms) until it returns true, `deadline` passes or a shutdown is requested.
+/// Returns whether take() got one.
+template <class Take>
+bool await_step_config(Wakeup& wake, std::chrono::steady_clock::time_point deadline, Take&& take) {
+  bool have = false;
+  while (!have && !dds::shutdown_requested() && std::chrono::steady_clock::now() < deadline) {
+    wake.wait(std::chrono::milliseconds(20));
+    have = take();
+  }
+  return have;
 }
 
 /// The shield's verdict on the request of step k.

@@ -228,12 +228,8 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
       const std::int64_t k = world.telemetry().step;
       if (!publish_boundary(false)) log.error("publishing step " + std::to_string(k) + " failed");
       const auto published = steady_clock::now();
-      bool have = false;
-      const auto deadline = published + config_deadline;
-      while (!have && !dds::shutdown_requested() && steady_clock::now() < deadline) {
-        wake.wait(std::chrono::milliseconds(20));
-        have = take_config(k, false);
-      }
+      const bool have = graph::await_step_config(wake, published + config_deadline,
+                                                 [&] { return take_config(k, false); });
       if (dds::shutdown_requested()) {
         log.info("shutdown requested at step " + std::to_string(k) + "; no summary written");
         return 0;

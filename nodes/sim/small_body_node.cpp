@@ -327,12 +327,8 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
         if (pending) book_pending(k);
         break;
       }
-      bool have = false;
-      const auto deadline = published + config_deadline;
-      while (!have && !dds::shutdown_requested() && steady_clock::now() < deadline) {
-        wake.wait(std::chrono::milliseconds(20));
-        have = take_config(k, false);
-      }
+      const bool have = await_step_config(wake, published + config_deadline,
+                                          [&] { return take_config(k, false); });
       if (dds::shutdown_requested()) {
         log.info("shutdown requested at step " + std::to_string(k) + "; no summary written");
         return 0;
