@@ -1,8 +1,8 @@
 // The shipped small_body policies (policy/trained/small_body*.yaml) load, match the environment
 // they fly, and keep the results docs/small_body.md reports against the paper's (seed paper 001):
 //   - Table 7: the truth-trained policy over the same 20 seven-day episodes (seeds 1000..1019),
-//     reward at or above the paper's 0.91 on the truth and its 0.86 on the EKF estimate, with no
-//     failure;
+//     reward at or above the paper's 0.91 on the truth, its 0.88 on the noisy measurement (with a
+//     ΔV near the truth's) and its 0.86 on the EKF estimate, with no failure;
 //   - Sec. IV.F / Fig. 16: the navigation-mode policy's probability of the navigation update grows
 //     with ||diag P|| (seeds 1001..1005).
 #include <gtest/gtest.h>
@@ -34,6 +34,12 @@ double mean_reward(const policy::SmallBodyEvalResult& r) {
   return sum / static_cast<double>(r.episodes.size());
 }
 
+double mean_delta_v(const policy::SmallBodyEvalResult& r) {
+  double sum = 0.0;
+  for (const auto& e : r.episodes) sum += e.delta_v_m_s;
+  return sum / static_cast<double>(r.episodes.size());
+}
+
 int failures(const policy::SmallBodyEvalResult& r) {
   int n = 0;
   for (const auto& e : r.episodes) n += e.failed ? 1 : 0;
@@ -48,6 +54,13 @@ TEST(TrainedSmallBodyPolicy, Table7MeetsThePaperOnTruthAndEkf) {
       evaluate("small_body.yaml", {"mdp.observation=ekf_estimate"}, 20, 1000);
   EXPECT_GE(mean_reward(ekf), 0.86);  // paper Table 7, EKF: 0.86 ± 0.05
   EXPECT_EQ(failures(ekf), 0);
+  // The simpleNav column: the measurement with the controller's dead band. The paper's ΔV is the
+  // truth's (9.5 against 9.4 m/s): the dead band keeps the controller off the noise.
+  const policy::SmallBodyEvalResult noisy =
+      evaluate("small_body.yaml", {"mdp.observation=noisy"}, 20, 1000);
+  EXPECT_GE(mean_reward(noisy), 0.88);  // paper Table 7, SimpleNav: 0.88 ± 0.04
+  EXPECT_EQ(failures(noisy), 0);
+  EXPECT_LT(mean_delta_v(noisy), 1.25 * mean_delta_v(truth));
 }
 
 TEST(TrainedSmallBodyPolicy, NavigationUpdateGrowsWithTheCovariance) {
