@@ -323,8 +323,7 @@ TEST(SmallBodyGraph, NavigationModeMissionMatchesTheInProcessRun) {
   policy::SmallBodyEnv env(setup, corvus::shield::Shield::embedded("small_body"), {});
   auto p = policy::make_small_body_network_policy(policy, env);
   const policy::SmallBodyEpisodeMetrics ref = policy::run_small_body_episode(env, *p, kSeed);
-  // Seed 1000 is the episode that ends in the battery failure (docs/small_body.md): the graph
-  // flies it to the same end. The policy navigates on a fraction of the steps only.
+  // The policy navigates on a fraction of the steps only.
   expect_same_mission(m, ref);
   EXPECT_GT(ref.navigation_updates, 0);
   EXPECT_LT(ref.navigation_updates, ref.steps / 2);

@@ -3,6 +3,8 @@
 //   - Table 7: the truth-trained policy over the same 20 seven-day episodes (seeds 1000..1019),
 //     reward at or above the paper's 0.91 on the truth, its 0.88 on the noisy measurement (with a
 //     ΔV near the truth's) and its 0.86 on the EKF estimate, with no failure;
+//   - Table 8: the navigation-mode policy over the same 20 episodes inside the paper's 0.91 ± 0.02,
+//     with no failure;
 //   - Sec. IV.F / Fig. 16: the navigation-mode policy's probability of the navigation update grows
 //     with ||diag P|| (seeds 1001..1005).
 #include <gtest/gtest.h>
@@ -61,6 +63,14 @@ TEST(TrainedSmallBodyPolicy, Table7MeetsThePaperOnTruthAndEkf) {
   EXPECT_GE(mean_reward(noisy), 0.88);  // paper Table 7, SimpleNav: 0.88 ± 0.04
   EXPECT_EQ(failures(noisy), 0);
   EXPECT_LT(mean_delta_v(noisy), 1.25 * mean_delta_v(truth));
+}
+
+TEST(TrainedSmallBodyPolicy, Table8IsInsideThePapersBandWithoutFailure) {
+  const policy::SmallBodyEvalResult r =
+      evaluate("small_body_navigation.yaml", {"mdp.observation=ekf", "mdp.navigation_action=true"},
+               20, 1000);
+  EXPECT_GE(mean_reward(r), 0.89);  // paper Table 8: 0.91 ± 0.02
+  EXPECT_EQ(failures(r), 0);
 }
 
 TEST(TrainedSmallBodyPolicy, NavigationUpdateGrowsWithTheCovariance) {
