@@ -24,10 +24,7 @@ class PacedSchedule {
 
   double rate() const { return rate_; }
   /// The wall time at which sim time `sim_s` is due.
-  Clock::time_point due(double sim_s) const {
-    return start_ + std::chrono::duration_cast<Clock::duration>(
-                        std::chrono::duration<double>(sim_s / rate_));
-  }
+  Clock::time_point due(double sim_s) const { return at_wall(sim_s / rate_); }
   /// How late it is for sim time `sim_s`, wall seconds (negative: early).
   double lateness_s(double sim_s) const {
     return std::chrono::duration<double>(Clock::now() - due(sim_s)).count();
@@ -46,7 +43,7 @@ class PacedSchedule {
       const double end_wall_s = end_s() / rate_;
       const double tick_at_s = static_cast<double>(next_tick_) * tick_wall_s_;
       const bool tick_first = tick_at_s < end_wall_s - 1e-6;
-      const Clock::time_point wake_at = due((tick_first ? tick_at_s : end_wall_s) * rate_);
+      const Clock::time_point wake_at = at_wall(tick_first ? tick_at_s : end_wall_s);
       const Clock::time_point now = Clock::now();
       if (now >= wake_at) {
         if (!tick_first) return true;
@@ -61,6 +58,11 @@ class PacedSchedule {
   }
 
  private:
+  Clock::time_point at_wall(double wall_s) const {
+    return start_ +
+           std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(wall_s));
+  }
+
   double rate_;
   double tick_wall_s_;
   Clock::time_point start_;

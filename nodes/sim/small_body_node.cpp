@@ -314,8 +314,12 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
     if (pending) book_pending(k);
     take_schedule();
   };
+  // After boundary k: at the episode's end, navigation's last estimate books the last step.
   const auto final_boundary = [&](std::int64_t k) {
-    return done || steps >= kMaxSteps ? (estimate_of(k, config_deadline), true) : false;
+    if (!done && steps < kMaxSteps) return false;
+    estimate_of(k, config_deadline);
+    if (pending) book_pending(k);
+    return true;
   };
 
   if (!paced) {
@@ -323,10 +327,7 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
       const std::int64_t k = world.telemetry().step;
       if (!publish_boundary(false)) log.error("publishing step " + std::to_string(k) + " failed");
       const auto published = steady_clock::now();
-      if (final_boundary(k)) {  // navigation's last estimate books the last step
-        if (pending) book_pending(k);
-        break;
-      }
+      if (final_boundary(k)) break;
       const bool have = await_step_config(wake, published + config_deadline,
                                           [&] { return take_config(k, false); });
       if (dds::shutdown_requested()) {
@@ -394,10 +395,7 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
       stats.clock_published(pace.lateness_s(begin_s));  // lateness of the schedule, not of DDS
       published = steady_clock::now();
       if (!publish_boundary(false)) log.error("publishing step " + std::to_string(k) + " failed");
-      if (final_boundary(k)) {
-        if (pending) book_pending(k);
-        break;
-      }
+      if (final_boundary(k)) break;
     }
   }
   const double wall_s = std::chrono::duration<double>(steady_clock::now() - wall_start).count();
