@@ -103,7 +103,7 @@ std::optional<std::string> check_small_body_measurement(const msg::Measurement& 
       (msg::MEASURED_POSITION | msg::MEASURED_VELOCITY))
     return std::string("no position and velocity measurement");
   if (!finite(m.position_m()) || !finite(m.velocity_m_s()) || !finite(m.propagated_position_m()) ||
-      !finite(m.propagated_velocity_m_s()))
+      !finite(m.propagated_velocity_m_s()) || !finite(m.propagated_transition()))
     return std::string("non-finite measurement");
   return std::nullopt;
 }
@@ -207,6 +207,9 @@ void fill_small_body_measurement(const sim::SmallBodyTelemetry& tm,
   m.valid(msg::MEASURED_POSITION | msg::MEASURED_VELOCITY);
   copy_state(tm.measurement, m.position_m(), m.velocity_m_s());
   copy_state(tm.flight_state, m.propagated_position_m(), m.propagated_velocity_m_s());
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      m.propagated_transition()[static_cast<std::size_t>(6 * i + j)] = tm.flight_transition(i, j);
   m.navigation_mode(tm.navigation_measurement);
   // Table 2's white-noise sigmas (0 when the scenario's observation is the truth).
   const bool noisy = scenario.observation == sim::SmallBodyObservation::noisy;
@@ -289,6 +292,13 @@ HillState measured_hill_state(const msg::Measurement& m) {
 }
 HillState propagated_hill_state(const msg::Measurement& m) {
   return hill_state(m.propagated_position_m(), m.propagated_velocity_m_s());
+}
+nav::StateMatrix propagated_transition(const msg::Measurement& m) {
+  nav::StateMatrix phi;
+  for (int i = 0; i < 6; ++i)
+    for (int j = 0; j < 6; ++j)
+      phi(i, j) = m.propagated_transition()[static_cast<std::size_t>(6 * i + j)];
+  return phi;
 }
 HillState truth_hill_state(const msg::Truth& m) {
   return hill_state(m.position_m(), m.velocity_m_s());

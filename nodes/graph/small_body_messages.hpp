@@ -59,6 +59,8 @@ void fill_small_body_truth(const sim::SmallBodyTelemetry& tm, std::uint64_t traj
 /// The Hill states the messages carry.
 sim::small_body::HillState measured_hill_state(const msg::Measurement& m);
 sim::small_body::HillState propagated_hill_state(const msg::Measurement& m);
+/// Φ of the flight software's arc over the step (row-major in the message).
+nav::StateMatrix propagated_transition(const msg::Measurement& m);
 sim::small_body::HillState truth_hill_state(const msg::Truth& m);
 sim::small_body::HillState estimate_hill_state(const msg::Estimate& m);
 sim::small_body::HillState estimate_covariance_diagonal(const msg::Estimate& m);

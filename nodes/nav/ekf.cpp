@@ -109,9 +109,25 @@ void SmallBodyEkf::propagate(double t_s, const Eigen::Vector3d& control_m_s2) {
     state_ = step.state;
     transition = step.transition * transition;  // Φ(t_i, t_{i−1}) as a product of RK4 steps
   }
+  propagate_covariance(t_s, transition);
+}
+
+void SmallBodyEkf::adopt_propagation(double t_s, const HillState& propagated_state,
+                                     const StateMatrix& transition) {
+  if (!(t_s - time_s_ >= 0.0))
+    throw std::invalid_argument(
+        "SmallBodyEkf::adopt_propagation: target time is before the filter time");
+  if (!propagated_state.allFinite() || !transition.allFinite())
+    throw std::invalid_argument(
+        "SmallBodyEkf::adopt_propagation: state and transition must be finite");
+  state_ = propagated_state;
+  propagate_covariance(t_s, transition);
+}
+
+void SmallBodyEkf::propagate_covariance(double t_s, const StateMatrix& transition) {
   // Eq. 9 with the SNC Q(t_i, t_{i−1}) of eq. 10.
   const StateMatrix p = transition * covariance_ * transition.transpose() +
-                        snc_process_noise(interval_s, parameters_.process_noise_psd_m2_s3);
+                        snc_process_noise(t_s - time_s_, parameters_.process_noise_psd_m2_s3);
   covariance_ = 0.5 * (p + p.transpose());
   last_transition_ = transition;
   time_s_ = t_s;

@@ -31,7 +31,8 @@ struct EkfParameters {
   /// state and Φ far below the measurement noise about a 4.9 m³/s² body at 750 m (orbital period
   /// ≈ 16 h) and is the dynamics rate of the authors' environment.
   double max_step_s = 10.0;
-  /// R: measurement noise covariance, diag(σ²) of Table 2 (5 m, 0.001 m/s).
+  /// R: measurement noise covariance; by default diag(σ²) of Table 2's white noise (5 m,
+  /// 0.001 m/s). small_body_ekf_parameters adds the walk's variance.
   StateMatrix measurement_noise = default_measurement_noise();
 
   static StateMatrix default_measurement_noise();
@@ -83,6 +84,13 @@ class SmallBodyEkf {
   /// before the filter time.
   void propagate(double t_s, const Eigen::Vector3d& control_m_s2 = Eigen::Vector3d::Zero());
 
+  /// Lines 3–9 when the flight software has propagated x̂ itself under its own commanded control:
+  /// x̂⁻ = `propagated_state` at t_s and Φ(t_s, t) along that arc (SmallBodyTelemetry::
+  /// flight_transition), then P⁻ = Φ P Φᵀ + Q (eq. 9, Q of eq. 10 for t_s − t). Throws
+  /// std::invalid_argument if t_s is before the filter time or either input is not finite.
+  void adopt_propagation(double t_s, const HillState& propagated_state,
+                         const StateMatrix& transition);
+
   /// Lines 10–17 for a full-state measurement y at the current time (eqs. 11–14).
   void update(const HillState& measurement);
 
@@ -95,6 +103,9 @@ class SmallBodyEkf {
   long update_count() const { return update_count_; }
 
  private:
+  /// Eq. 9 from the filter time to t_s with Φ(t_s, t); sets the filter time.
+  void propagate_covariance(double t_s, const StateMatrix& transition);
+
   sim::small_body::HillDynamics dynamics_;
   EkfParameters parameters_;
   double time_s_ = 0.0;

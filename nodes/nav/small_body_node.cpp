@@ -2,9 +2,9 @@
 // publishes /nav/estimate k, the state the flight software flies on, with its covariance.
 //   mode truth        the true Hill state, declared as such (the Table 7 "Nominal" observation)
 //   mode measurement  the Table 2 measurement itself (the "SimpleNav" observation)
-//   mode ekf          the EKF, exactly as SmallBodyEnv::catch_up_filter runs it: P propagated
-//                     over the step (eq. 9, Q of eq. 10), the flight software's propagated state
-//                     as x̂⁻, then the update with the measurement (eqs. 11-14) at every boundary,
+//   mode ekf          the EKF, exactly as SmallBodyEnv::catch_up_filter runs it: the flight
+//                     software's propagated state as x̂⁻ and its Φ (both on /sim/measurement), P⁻
+//                     by eq. 9 with Q of eq. 10, then the update (eqs. 11-14) at every boundary,
 //                     or, with the navigation action, only after a navigation step.
 // mode auto (the default) picks the one that serves the setup's mdp.observation; an explicit mode
 // that does not is refused. The filter starts at step 0 as the environment's reset does (x̂0 = truth
@@ -125,9 +125,7 @@ int run_small_body_nav(const launch::NodeArguments& args, NodeLog& log) {
                    ": the filter re-initialised from that step's measurement with P0");
         } else {
           // SmallBodyEnv::catch_up_filter.
-          ekf.propagate(t_s);
-          const nav::StateMatrix predicted = ekf.covariance();
-          ekf.initialize(t_s, propagated_hill_state(m), predicted);
+          ekf.adopt_propagation(t_s, propagated_hill_state(m), propagated_transition(m));
           if (every_boundary || m.navigation_mode()) {
             ekf.update(measured_hill_state(m));
             kind = msg::ESTIMATE_UPDATED;

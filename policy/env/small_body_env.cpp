@@ -143,13 +143,12 @@ std::span<const double> SmallBodyEnv::reset(std::uint64_t seed) {
 }
 
 void SmallBodyEnv::catch_up_filter() {
-  // Algorithm 1 over the step that ended (see the header): P⁻ by eq. 9 with Q of eq. 10, x̂⁻ as
-  // the flight software propagated it under its own control, then the update when measured.
+  // Algorithm 1 over the step that ended (see the header): x̂⁻ and Φ as the flight software
+  // propagated them under its own control, P⁻ by eq. 9 with Q of eq. 10, then the update when
+  // measured.
   const sim::SmallBodyTelemetry& tm = sim_.telemetry();
   const double t_s = sim_.time_s();
-  ekf_.propagate(t_s);
-  const nav::StateMatrix predicted = ekf_.covariance();  // a copy: initialize() symmetrises it
-  ekf_.initialize(t_s, tm.flight_state, predicted);
+  ekf_.adopt_propagation(t_s, tm.flight_state, tm.flight_transition);
   const bool measured = mdp_.navigation_action ? tm.navigation_measurement : true;
   if (measured) ekf_.update(tm.measurement);
   info_.navigation_update = measured;

@@ -11,17 +11,18 @@
 //     8000-s rule, the last step cut at the horizon) with the state the controller acts on;
 //  3. the simulator flies it;
 //  4. with an EKF variant, the filter catches up (Algorithm 1): the flight software has propagated
-//     its estimate over the step with its own commanded control (the simulator does that,
-//     SmallBodyTelemetry::flight_state: lines 3-7 for x̂), and the filter propagates the
-//     covariance (eq. 9, Φ along the coasting arc from x̂⁺: the control is additive in eq. 1, so Φ
-//     depends on it only through where A(x) is evaluated, and A's gravity part, μ/r³ ≈ 1.2e-8
-//     s⁻² at 750 m, moves Φ from the kinematic [I, tI; 0, I] by μ t²/r³ ≈ 0.05 over a 2000-s
-//     step; the coasting arc stays within 17 m of a held waypoint (70 m over a map step), and
-//     during a move the arcs part by up to the move's 400 m, which turns that 0.05 by at most the
-//     move's 60°: a few per cent of Φ) with Q of eq. 10 for the step; then, at every boundary
-//     (Sec. IV.C: "the EKF continually ingests measurements") or, with the navigation action,
-//     only after a navigation step (Sec. IV.E), it ingests the Table 2 measurement (eqs. 11-14).
-//     The simulator gives one measurement per boundary, so a navigation step is one update;
+//     its estimate and its state-transition matrix Φ over the step under its own commanded
+//     control (the simulator does that, SmallBodyTelemetry::flight_state and flight_transition:
+//     lines 3-7), and the filter propagates the covariance with that Φ (eq. 9, Q of eq. 10).
+//     Φ must be the flight software's: the control is additive in eq. 1, so Φ depends on it only
+//     through where A(x) is evaluated, but a move carries x̂ hundreds of metres from its coasting
+//     arc, and the gravity gradient (e-folding √(r³/2μ) ≈ 6600 s at 750 m) makes the difference
+//     grow: with the coasting arc's Φ the filter was overconfident (mean NEES 10 against 6 after an
+//     update over 100 Table 8 episodes, and errors of 7-8σ before a collision). Then, at every
+//     boundary (Sec. IV.C: "the EKF continually ingests measurements") or, with the navigation
+//     action, only after a navigation step (Sec. IV.E), it ingests the Table 2 measurement
+//     (eqs. 11-14). The simulator gives one measurement per boundary, so a navigation step is one
+//     update;
 //  5. reward, failure and the end of the episode; the observation.
 #pragma once
 

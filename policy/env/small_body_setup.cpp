@@ -3,6 +3,7 @@
 #include <cmath>
 #include <string>
 
+#include "sim/small_body/gauss_markov.hpp"
 #include "sim/small_body/mode_table.hpp"
 
 namespace corvus::policy {
@@ -28,7 +29,7 @@ constexpr std::string_view mdp_defaults = R"(mdp:
     image_downlink: 0.25      # C, per newly downlinked image: C / |T|
     map_downlink: 0.25        # D, per newly downlinked map point: D / (3 |M|)
     failure: 1.0              # F: the reward of a failure step is -F and the episode ends
-  ekf:                        # Algorithm 1 (nodes/nav/ekf.hpp); R is diag(sigma^2) of Table 2
+  ekf:                        # Algorithm 1 (nodes/nav/ekf.hpp); R: Table 2 white noise + walk
     process_noise_psd_m2_s3: 1.0e-11  # sigma_u^2 of eq. 10, "experimentally tuned" (Sec. II.E)
     max_step_s: 10.0          # unstated: the RK4 step of the EKF's propagation (nodes/nav/ekf.hpp)
 )";
@@ -140,11 +141,10 @@ nav::EkfParameters small_body_ekf_parameters(const SmallBodySetup& setup) {
   nav::EkfParameters p;
   p.process_noise_psd_m2_s3 = setup.mdp.ekf_process_noise_psd_m2_s3;
   p.max_step_s = setup.mdp.ekf_max_step_s;
-  const double sp = setup.scenario.navigation.position_sigma_m;
-  const double sv = setup.scenario.navigation.velocity_sigma_m_s;
-  sim::small_body::HillState variance;
-  variance << sp * sp, sp * sp, sp * sp, sv * sv, sv * sv, sv * sv;
-  p.measurement_noise = variance.asDiagonal();
+  // R = the stationary covariance of the whole Table 2 error, white part and walk: the filter
+  // does not estimate the walk, so to it the walk is measurement noise too.
+  p.measurement_noise =
+      sim::small_body::NavMeasurementErrorModel(setup.scenario.navigation).total_error_covariance();
   return p;
 }
 

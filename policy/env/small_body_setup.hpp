@@ -72,8 +72,9 @@ executive::SmallBodyFlightState small_body_flight_state(SmallBodyObservationVari
 /// The navigation node's mode that serves a variant: "truth", "measurement" or "ekf".
 std::string_view small_body_navigation_mode(SmallBodyObservationVariant variant);
 
-/// The EKF of the setup: σ_u² and the step from the mdp section, R = diag(σ²) of the scenario's
-/// Table 2 white-noise sigmas (the paper does not state R; these are the measurement's own).
+/// The EKF of the setup: σ_u² and the step from the mdp section, R = diag(σ² + s²), the stationary
+/// covariance of the scenario's whole Table 2 error, white part σ and walk s (the paper does not
+/// state R; the filter does not estimate the walk, so to it the walk is measurement noise too).
 nav::EkfParameters small_body_ekf_parameters(const SmallBodySetup& setup);
 
 /// The action names of the setup's action space, in index order (12, or 13 with navigation).

@@ -369,6 +369,11 @@ void SmallBodySim::advance(const SmallBodyConfiguration& config) {
   if (use_estimate && !config.navigation_estimate.allFinite())
     throw std::invalid_argument("small_body sim: the navigation estimate must be finite");
   HillState fsw = use_estimate ? config.navigation_estimate : x_;
+  // Φ along the flight software's arc, one factor per science step (A at its two ends).
+  small_body::HillJacobian transition = small_body::HillJacobian::Identity();
+  small_body::HillJacobian jacobian_start =
+      use_estimate ? dynamics_.jacobian(frame_, fsw) : small_body::HillJacobian::Zero();
+  int controls_since_transition = 0;
 
   // The step's imaging target: the nearest not-yet-imaged one, as the flight software sees it.
   const bool imager_on = config.instrument == SmallBodyInstrument::imager;
@@ -463,6 +468,15 @@ void SmallBodySim::advance(const SmallBodyConfiguration& config) {
     }
     if (!use_estimate) fsw = x_;
     tm.time_ns = t0_ns + (c + 1) * control_step_ns_;
+    if (use_estimate &&
+        (++controls_since_transition == controls_per_science_ || c + 1 == controls)) {
+      const small_body::HillJacobian jacobian_end = dynamics_.jacobian(frame_, fsw);
+      transition = small_body::HillDynamics::transition_over(
+                       jacobian_start, jacobian_end, controls_since_transition * control_s) *
+                   transition;
+      jacobian_start = jacobian_end;
+      controls_since_transition = 0;
+    }
 
     // Science step: data, map and image checks, downlink, visibility and Earth direction.
     ++controls_since_science;
@@ -525,6 +539,7 @@ void SmallBodySim::advance(const SmallBodyConfiguration& config) {
   tm.collision = min_range <= radius;
   tm.navigation_measurement = config.navigation_update;
   tm.flight_state = fsw;
+  tm.flight_transition = transition;
   tm.step += 1;
   last_pointing_ = pointing;
 

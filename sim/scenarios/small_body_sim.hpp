@@ -111,6 +111,10 @@ struct SmallBodyTelemetry {
   bool navigation_measurement = false;  ///< the step that ended flew with navigation updates on
   /// After advance(): the state the flight software ended the step on (truth, or its estimate).
   small_body::HillState flight_state = small_body::HillState::Zero();
+  /// After advance(): Φ(t_k, t_{k-1}) along the flight software's own arc when it flies on its
+  /// estimate (Algorithm 1 lines 4-7: the STM integrated with x̂ under the commanded control,
+  /// HillDynamics::transition_over per science step); the identity when it flies on the truth.
+  small_body::HillJacobian flight_transition = small_body::HillJacobian::Identity();
   AttitudeState attitude;
   int nearest_target = -1;  ///< nearest not-yet-imaged target, −1 once all are imaged
   Eigen::Vector3d nearest_target_hill_m = Eigen::Vector3d::Zero();  ///< ᴼr_t_nearest

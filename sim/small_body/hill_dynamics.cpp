@@ -119,6 +119,13 @@ HillJacobian HillDynamics::jacobian(const AsteroidOrbitState& frame, const HillS
   return a;
 }
 
+HillJacobian HillDynamics::transition_over(const HillJacobian& a0, const HillJacobian& a1,
+                                           double dt_s) {
+  const HillJacobian omega = (0.5 * dt_s) * (a0 + a1);
+  const HillJacobian omega2 = omega * omega;
+  return HillJacobian::Identity() + omega + 0.5 * omega2 + (1.0 / 6.0) * omega2 * omega;
+}
+
 HillState HillDynamics::rk4_step(double t_s, const HillState& x,
                                  const Eigen::Vector3d& control_m_s2, double dt_s) const {
   const auto f = [this, &control_m_s2](double t, const HillState& state) -> HillState {

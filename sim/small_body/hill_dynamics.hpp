@@ -86,6 +86,13 @@ class HillDynamics {
   HillJacobian jacobian(const AsteroidOrbitState& frame, const HillState& x) const;
   HillJacobian jacobian(double t_s, const HillState& x) const { return jacobian(frame(t_s), x); }
 
+  /// Φ(t0 + dt, t0) of Φ̇ = A(t) Φ over a short interval from A at its two ends: exp(Ω) with
+  /// Ω = dt (A0 + A1) / 2 (the first Magnus term, trapezoidal rule; second order in dt), the
+  /// series summed to Ω³/6. The kinematic block makes ‖Ω‖ ≈ dt, but Ω² and higher carry the
+  /// gravity and frame terms (≈ 1e-8 s⁻² and 4e-7 s⁻¹ at a Bennu-like body), so Ω⁴/24 is below
+  /// 1e-12 for dt ≤ 10 s.
+  static HillJacobian transition_over(const HillJacobian& a0, const HillJacobian& a1, double dt_s);
+
   /// One classical RK4 step of length dt_s from (t_s, x) with the control held constant.
   HillState rk4_step(double t_s, const HillState& x, const Eigen::Vector3d& control_m_s2,
                      double dt_s) const;

@@ -377,6 +377,51 @@ TEST(SmallBodySim, TheControllerActsOnTheFlightSoftwaresEstimateWhenAsked) {
   EXPECT_LT((truth.telemetry().hill_state.head<3>() - r_w).norm(), 0.02);
 }
 
+TEST(SmallBodySim, FlightTransitionCarriesTheEstimateErrorAcrossAMove) {
+  // Truth and flight software fly the same commanded control, so their difference e = x − x̂
+  // obeys ė = f(x) − f(x̂) ≈ A(x̂) e: to first order e(T) = Φ e(0) with Φ along the flight
+  // software's own arc (Algorithm 1 lines 4-7), whatever the control did. Across a 400-m move
+  // that arc is far from the coasting arc from x̂(0), and the coasting Φ (here by central
+  // differences of the uncontrolled propagation) mispredicts e. The residual of the flight Φ is
+  // the second-order term, ≈ ½ |∂²f/∂r²| |e|² T² ≈ 9 μ/r⁴ |e|² T² / 2 ≈ 2e-3 m for |e| ≈ 3 m.
+  const WaypointIndex from{2, 0};
+  const WaypointIndex to{2, 1};  // one azimuth step: 60° at 750 m
+  SmallBodySim sim(scenario());
+  sim.reset(small_body_state_at_waypoint(scenario(), from));
+  small_body::HillState error;
+  error << 1.0, -1.0, 0.5, 1e-4, 0.0, -1e-4;
+  SmallBodyConfiguration c = mode(SmallBodyAction::charge, to, 2000.0);
+  c.control_on_estimate = true;
+  c.navigation_estimate = sim.telemetry().hill_state - error;
+  const small_body::HillState estimate0 = c.navigation_estimate;
+  const double t0_s = sim.time_s();
+  sim.advance(c);
+  const SmallBodyTelemetry& tm = sim.telemetry();
+  const small_body::HillState error_end = tm.hill_state - tm.flight_state;
+  const small_body::HillState flight_prediction = tm.flight_transition * error;
+  EXPECT_LT((error_end - flight_prediction).head<3>().norm(), 2e-3)
+      << error_end.transpose() << " vs " << flight_prediction.transpose();
+  EXPECT_LT((error_end - flight_prediction).tail<3>().norm(), 2e-6);  // 2e-3 m / 1000 s
+  // The estimate moved: the flight software flew it to the new waypoint.
+  EXPECT_GT((tm.flight_state.head<3>() - estimate0.head<3>()).norm(), 300.0);
+
+  small_body::HillJacobian coasting;
+  for (int j = 0; j < 6; ++j) {
+    const double h = j < 3 ? 1e-2 : 1e-5;
+    small_body::HillState plus = estimate0, minus = estimate0;
+    plus[j] += h;
+    minus[j] -= h;
+    coasting.col(j) =
+        (sim.dynamics().propagate(t0_s, plus, Eigen::Vector3d::Zero(), 2000.0, 1.0) -
+         sim.dynamics().propagate(t0_s, minus, Eigen::Vector3d::Zero(), 2000.0, 1.0)) /
+        (2.0 * h);
+  }
+  const small_body::HillState coasting_prediction = coasting * error;
+  EXPECT_GT((error_end - coasting_prediction).head<3>().norm(),
+            20.0 * (error_end - flight_prediction).head<3>().norm())
+      << "coasting " << coasting_prediction.transpose();
+}
+
 // ============================================================================ mapping
 
 // The map points a spacecraft at rest at `sc_hill` sees at the instants t0 + k·dt, k = 1..n,
