@@ -17,8 +17,9 @@
 //     Φ must be the flight software's: the control is additive in eq. 1, so Φ depends on it only
 //     through where A(x) is evaluated, but a move carries x̂ hundreds of metres from its coasting
 //     arc, and the gravity gradient (e-folding √(r³/2μ) ≈ 6600 s at 750 m) makes the difference
-//     grow: with the coasting arc's Φ the filter was overconfident (mean NEES 10 against 6 after an
-//     update over 100 Table 8 episodes, and errors of 7-8σ before a collision). Then, at every
+//     grow: with the coasting arc's Φ the filter was overconfident under the Table 8 policy (mean
+//     NEES 8.7 against 6 after an update over seeds 2000-2039; 6.1 with the flight software's Φ,
+//     5.7 with R covering the walk). Then, at every
 //     boundary (Sec. IV.C: "the EKF continually ingests measurements") or, with the navigation
 //     action, only after a navigation step (Sec. IV.E), it ingests the Table 2 measurement
 //     (eqs. 11-14). The simulator gives one measurement per boundary, so a navigation step is one

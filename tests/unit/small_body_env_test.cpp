@@ -6,6 +6,8 @@
 // A = B = C = D = 0.25, F = 1), never stored outputs.
 #include <gtest/gtest.h>
 
+#include <Eigen/Cholesky>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -556,6 +558,75 @@ TEST(SmallBodyEnvEkf, WithTheNavigationActionOnlyANavigationStepShrinksTheCovari
   const double p3 = env.ekf().covariance()(0, 0);
   EXPECT_LT(p3, 25.0);  // below R = (5 m)^2 after the update
   EXPECT_LT(p3, p2);
+}
+
+TEST(SmallBodyEnvEkf, TheFilterIsConsistentOverAMonteCarloWithMovesAndSparseUpdates) {
+  // Bar-Shalom's NEES test (Estimation with Applications to Tracking and Navigation, Sec. 5.4.2):
+  // over M runs the mean ε̄ of ε = eᵀ P⁻¹ e at a time satisfies M ε̄ ~ χ²(6M) when the filter is
+  // consistent. Here the Table 2 error includes its Gauss–Markov walk, updates come only every
+  // fifth step (the Table 8 setting), and every tenth step is a waypoint move (60° at 750 m),
+  // where the flight software's arc leaves its coasting arc (the shield may turn a move that
+  // would wrap over a pole into another one). The script is the same in every run, so the j-th
+  // update is at the same time in all of them.
+  constexpr int kRuns = 20;
+  // The truth has no process noise, so the SNC Q of eq. 10 can only make the filter conservative
+  // (ε̄ below 6); what must not happen is overconfidence. Upper 97.5 % point of χ²(120) / 20
+  // (chi-square table, 120 dof: 147.35).
+  constexpr double kHigh = 147.35 / kRuns;
+  SmallBodyEnv env = make_env({"mdp.observation=ekf", "mdp.navigation_action=true"});
+  std::vector<double> posterior_sum, prior_sum, update_time_s;
+  for (int run = 0; run < kRuns; ++run) {
+    env.reset(3000 + static_cast<std::uint64_t>(run));
+    int updates = 0;
+    for (int k = 0; !env.done(); ++k) {
+      const int action = k % 5 == 4    ? act(SmallBodyAction::navigation_update)
+                         : k % 10 == 0 ? 1 + (k / 10) % 8  // the eight moves in turn
+                                       : act(SmallBodyAction::charge);
+      nav::SmallBodyEkf before = env.ekf();
+      env.step(action);
+      if (!env.info().navigation_update) continue;
+      const sim::small_body::HillState truth = env.sim().telemetry().hill_state;
+      // The prior: the same filter propagated with the flight software's x̂⁻ and Φ, not updated.
+      before.adopt_propagation(env.sim().time_s(), env.sim().telemetry().flight_state,
+                               env.sim().telemetry().flight_transition);
+      const sim::small_body::HillState e_prior = before.state() - truth;
+      const sim::small_body::HillState e = env.ekf().state() - truth;
+      if (run == 0) {
+        posterior_sum.push_back(0.0);
+        prior_sum.push_back(0.0);
+        update_time_s.push_back(env.sim().time_s());
+      }
+      ASSERT_LT(updates, static_cast<int>(posterior_sum.size()));
+      ASSERT_EQ(env.sim().time_s(), update_time_s[updates]);
+      posterior_sum[updates] += e.dot(env.ekf().covariance().ldlt().solve(e));
+      prior_sum[updates] += e_prior.dot(before.covariance().ldlt().solve(e_prior));
+      ++updates;
+    }
+    ASSERT_EQ(updates, static_cast<int>(posterior_sum.size()));
+  }
+  const int n = static_cast<int>(posterior_sum.size());
+  ASSERT_GT(n, 40);  // 7 days of 9000-s cycles with two updates each
+  int posterior_not_above = 0, prior_not_above = 0;
+  double posterior_mean = 0.0, prior_mean = 0.0;
+  for (int j = 0; j < n; ++j) {
+    const double post = posterior_sum[j] / kRuns, prior = prior_sum[j] / kRuns;
+    posterior_not_above += post <= kHigh;
+    prior_not_above += prior <= kHigh;
+    posterior_mean += post / n;
+    prior_mean += prior / n;
+  }
+  // A consistent filter stays below the 97.5 % point at 97.5 % of the times (≥ 95 % asserted),
+  // before and after the update, and on the mean over all of them; a filter more than 3 times
+  // too cautious (ε̄ < 2) would be of no use to the policy that navigates by P.
+  EXPECT_GE(posterior_not_above, 0.95 * n) << "mean " << posterior_mean;
+  EXPECT_GE(prior_not_above, 0.95 * n) << "mean " << prior_mean;
+  EXPECT_LT(posterior_mean, kHigh);
+  EXPECT_LT(prior_mean, kHigh);
+  EXPECT_GT(posterior_mean, 2.0);
+  std::printf(
+      "NEES over %d runs at %d updates: after the update %.2f (%d of them <= %.2f), "
+      "before it %.2f (%d)\n",
+      kRuns, n, posterior_mean, posterior_not_above, kHigh, prior_mean, prior_not_above);
 }
 
 // ============================================================== determinism and allocations
