@@ -1,7 +1,8 @@
 // corvus-shield for small_body (seed paper 001; nodes/shield/specs/small_body.yaml): on
 // /policy/request k, /sim/resources k, /sim/science k and /nav/estimate k it classifies the
 // boundary as SmallBodyEnv does (small_body_shield_state: charge, buffer, ΔV against its budget,
-// the flight software's range, the waypoint and the 8000-s rule's clock) and filters the request
+// the flight software's range, the waypoint, the 8000-s rule's clock and, with an EKF, the
+// position uncertainty √tr P_rr of the estimate's covariance) and filters the request
 // with the policy's probabilities as the ranking (filter_small_body_request, the environment's
 // call). Publishes /shield/command k and a /shield/event per override. enabled=false passes
 // requests through.
@@ -45,6 +46,7 @@ int run_small_body_shield(const launch::NodeArguments& args, NodeLog& log) {
   const shield::SmallBodyShieldInputs inputs(safety);
   const policy::SmallBodyObservationScales scales =
       policy::small_body_observation_scales(setup.scenario);
+  const bool uses_filter = policy::small_body_observation_uses_ekf(setup.mdp.observation);
 
   dds::install_shutdown_handlers();
   dds::Participant participant(participant_options(args));
@@ -114,7 +116,10 @@ int run_small_body_shield(const launch::NodeArguments& args, NodeLog& log) {
           scales.delta_v_budget_m_s, vector3(estimate.msg.position_m()), scales.radius_m,
           sim::small_body::waypoint_from_flat_index(s.waypoint()), s.waypoint_change_time_s(),
           setup.scenario.waypoint_change_interval_s,
-          sim::ns_to_seconds(science.msg.header().sim_time_ns()));
+          sim::ns_to_seconds(science.msg.header().sim_time_ns()),
+          uses_filter
+              ? shield::small_body_position_sigma_m(estimate_covariance_diagonal(estimate.msg))
+              : 0.0);
       tm = inputs.make(state);
       d = shield::filter_small_body_request(safety, requested, actions, request.msg.probabilities(),
                                             tm, ranking);

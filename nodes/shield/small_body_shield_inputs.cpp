@@ -1,17 +1,16 @@
 #include "nodes/shield/small_body_shield_inputs.hpp"
 
+#include <cmath>
 #include <limits>
 #include <stdexcept>
 
 namespace corvus::shield {
 
-SmallBodyShieldState small_body_shield_state(double charge_fraction, double buffer_fraction,
-                                             double delta_v_used_m_s, double delta_v_budget_m_s,
-                                             const Eigen::Vector3d& flight_position_hill_m,
-                                             double radius_m,
-                                             const sim::small_body::WaypointIndex& waypoint,
-                                             double last_waypoint_change_s,
-                                             double waypoint_change_interval_s, double now_s) {
+SmallBodyShieldState small_body_shield_state(
+    double charge_fraction, double buffer_fraction, double delta_v_used_m_s,
+    double delta_v_budget_m_s, const Eigen::Vector3d& flight_position_hill_m, double radius_m,
+    const sim::small_body::WaypointIndex& waypoint, double last_waypoint_change_s,
+    double waypoint_change_interval_s, double now_s, double position_sigma_m) {
   SmallBodyShieldState s;
   s.charge_fraction = charge_fraction;
   s.buffer_fraction = buffer_fraction;
@@ -22,7 +21,12 @@ SmallBodyShieldState small_body_shield_state(double charge_fraction, double buff
   s.waypoint_change_allowed = sim::small_body::WaypointSelector(waypoint, last_waypoint_change_s,
                                                                 waypoint_change_interval_s)
                                   .can_change(now_s);
+  s.position_sigma_m = position_sigma_m;
   return s;
+}
+
+double small_body_position_sigma_m(const Eigen::Matrix<double, 6, 1>& covariance_diagonal) {
+  return std::sqrt(covariance_diagonal.head<3>().sum());
 }
 
 void check_small_body_spec(const Shield& shield, std::span<const std::string> names) {

@@ -103,7 +103,10 @@ shield::SmallBodyShieldState SmallBodyEnv::shield_state() const {
   return shield::small_body_shield_state(
       tm.charge_fraction, tm.buffer_fraction, tm.delta_v_used_m_s, scales_.delta_v_budget_m_s,
       flight_state().head<3>(), scales_.radius_m, w.current(), w.last_change_time_s(),
-      sim_.scenario().waypoint_change_interval_s, sim_.time_s());
+      sim_.scenario().waypoint_change_interval_s, sim_.time_s(),
+      small_body_observation_uses_ekf(mdp_.observation)
+          ? shield::small_body_position_sigma_m(ekf_.covariance().diagonal())
+          : 0.0);
 }
 
 void SmallBodyEnv::build_observation() {

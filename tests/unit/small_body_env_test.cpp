@@ -458,6 +458,24 @@ TEST(SmallBodyShield, HandBuiltStatesGetTheRulesOfTheSpec) {
   // ... unless the 8000-s rule holds the waypoint anyway (a move then flies as a hold).
   north.waypoint_change_allowed = false;
   EXPECT_EQ(r.state_name(north), "safe");
+  // The filter's position uncertainty at the bound (sqrt(tr P_rr) >= 25 m) -> the navigation
+  // update only, on a pole row too; below it, nothing changes.
+  shield::SmallBodyShieldState uncertain = nominal();
+  uncertain.position_sigma_m = 25.0;
+  EXPECT_EQ(r.state_name(uncertain), "position_uncertain");
+  EXPECT_EQ(r.allowed(uncertain), (std::vector<std::string>{"navigation_update"}));
+  uncertain.waypoint_polar_deg = 15.0;
+  EXPECT_EQ(r.state_name(uncertain), "position_uncertain");
+  uncertain.position_sigma_m = 24.9;
+  EXPECT_EQ(r.state_name(uncertain), "north_pole_row");
+  // The resources first: a low charge with an uncertain position charges.
+  shield::SmallBodyShieldState low_and_uncertain = low;
+  low_and_uncertain.position_sigma_m = 60.0;
+  EXPECT_EQ(r.state_name(low_and_uncertain), "low_power");
+  // sqrt(P_xx + P_yy + P_zz) from the covariance diagonal.
+  Eigen::Matrix<double, 6, 1> diagonal;
+  diagonal << 9.0, 16.0, 144.0, 1.0, 1.0, 1.0;
+  EXPECT_DOUBLE_EQ(shield::small_body_position_sigma_m(diagonal), 13.0);
   // Priority: low charge wins over a full buffer and a spent budget.
   shield::SmallBodyShieldState both = low;
   both.buffer_fraction = 0.95;
@@ -525,6 +543,59 @@ TEST(SmallBodyShield, TheShieldKeepsARandomPolicyAliveThatFailsWithoutIt) {
   }
   EXPECT_EQ(failures_on, 0);
   EXPECT_GT(failures_off, 0);
+}
+
+// The open-loop hover on an estimate is unstable (gravity gradient, e-folding √(r³/2μ) ≈ 6600 s
+// at 750 m): a flight that never asks for the navigation update drifts, and most such flights fail
+// (into the body, or the control chasing a diverged estimate). The position_uncertain rule forces
+// the update when √tr P_rr reaches 25 m: no flight fails, and the filter stays consistent (mean
+// NEES after the forced updates against χ²(6)'s mean of 6).
+TEST(SmallBodyShield, AFlightThatNeverNavigatesFailsWithoutTheUncertaintyRuleAndNotWithIt) {
+  const std::optional<std::string_view> embedded_text =
+      embedded::safety_spec_text("small_body.yaml");
+  ASSERT_TRUE(embedded_text.has_value());
+  std::string text(*embedded_text);
+  const std::string marker = "threshold: 25.0}";
+  ASSERT_NE(text.find(marker), std::string::npos);
+  text.replace(text.find(marker), marker.size(), "threshold: 1.0e9}");
+  const shield::Shield without_rule =
+      shield::Shield::from_spec_text(text, "small_body.yaml without position_uncertain");
+  constexpr int kRuns = 8;
+  int failures[2] = {0, 0}, collisions[2] = {0, 0};
+  double nees_sum = 0.0;
+  int forced = 0;
+  for (const bool rule : {false, true}) {
+    SmallBodyEnv env(
+        policy::load_small_body_setup("", {"mdp.observation=ekf", "mdp.navigation_action=true"}),
+        rule ? shield::Shield::embedded("small_body") : without_rule, {true});
+    for (int run = 0; run < kRuns; ++run) {
+      env.reset(3000 + static_cast<std::uint64_t>(run));
+      for (int k = 0; !env.done(); ++k) {
+        const int action = k % 12 == 0 ? 1 + (k / 12) % 8 : act(SmallBodyAction::charge);
+        env.step(action);
+        if (!rule || !env.info().navigation_update) continue;
+        EXPECT_TRUE(env.info().shield_override);
+        EXPECT_EQ(env.safety_shield().state_name(env.info().shield_state), "position_uncertain");
+        const sim::small_body::HillState e = env.ekf().state() - env.sim().telemetry().hill_state;
+        nees_sum += e.dot(env.ekf().covariance().ldlt().solve(e));
+        ++forced;
+      }
+      failures[rule] += env.info().failure != policy::SmallBodyFailureCause::none;
+      collisions[rule] += env.info().failure == policy::SmallBodyFailureCause::collision;
+    }
+  }
+  EXPECT_GE(failures[0], kRuns / 2);  // measured: 18 of 20 runs of this script fail
+  EXPECT_GT(collisions[0], 0);
+  EXPECT_EQ(failures[1], 0);
+  ASSERT_GT(forced, 10 * kRuns);
+  // 97.5 % point of χ²(6·N)/N for N ≈ 300 forced updates is about 6.5; the samples within a run
+  // are correlated, so the bound asserted is the mean's 3σ for 8 independent runs: 6 + 3·√(12/8).
+  EXPECT_LT(nees_sum / forced, 9.7);
+  EXPECT_GT(nees_sum / forced, 2.0);
+  std::printf(
+      "never navigating: %d of %d fail without the rule (%d collisions), %d with it; %d "
+      "forced updates, mean NEES %.2f\n",
+      failures[0], kRuns, collisions[0], failures[1], forced, nees_sum / forced);
 }
 
 // ============================================================================ the EKF in the loop

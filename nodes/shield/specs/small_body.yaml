@@ -15,6 +15,7 @@
 #   low_power       -> charge, downlink (both turn the panel to the sun; see below)
 #   buffer_high     -> charge, downlink, navigation_update (downlink, or stop collecting)
 #   delta_v_high    -> charge, map, downlink, image, navigation_update (no more moves)
+#   position_uncertain -> navigation_update (the filter's P no longer bounds the error)
 #   north_pole_row  -> everything but the three psi - 30 deg moves (they cross the body)
 #   south_pole_row  -> everything but the three psi + 30 deg moves (they cross the body)
 # tests/unit/small_body_env_test.cpp checks the solved sets on hand-built states.
@@ -49,9 +50,11 @@ description: "eq. 19 of seed paper 001: battery, buffer, dV budget, collision wi
 #     fails at 1);
 #   waypoint_polar_deg: psi of the current waypoint reference (the executive's selector);
 #   waypoint_change_allowed: 1 when the 8000-s rule lets a move change the waypoint now, else 0
-#     (executive::SmallBodyExecutive; when it is 0 a move is refused and flies as a hold).
+#     (executive::SmallBodyExecutive; when it is 0 a move is refused and flies as a hold);
+#   position_sigma_m: sqrt(P_xx + P_yy + P_zz) of the EKF's covariance, the 1-sigma of the
+#     position error's norm (0 when the flight software flies on the truth or the measurement).
 telemetry: [charge_fraction, buffer_fraction, delta_v_fraction, range_radii, waypoint_polar_deg,
-            waypoint_change_allowed]
+            waypoint_change_allowed, position_sigma_m]
 
 # Sec. II.H, in the agent's action-index order (sim/small_body/mode_table.hpp): 0 charge, 1-8 the
 # moves a)-h), 9 map, 10 downlink, 11 image, 12 navigation update. Without the navigation action
@@ -78,17 +81,32 @@ predicates:
   north_row: {variable: waypoint_polar_deg, op: "<", threshold: 30.0}
   south_row: {variable: waypoint_polar_deg, op: ">", threshold: 150.0}
   change_allowed: {variable: waypoint_change_allowed, op: ">=", threshold: 0.5}
+  # The filter's linearisation holds while the error is small against the range (A changes by
+  # 3|e|/r). Measured on scripted flights with the Table 2 walk (20 runs each, a move every 12th
+  # step, the navigation update every n-th): the mean NEES after the update is 4.0 / 5.9 / 20.6 (chi-square
+  # mean 6) when sqrt(tr P_rr) has reached 20 / 27 / 37 m at the update (n = 6 / 7 / 8): above
+  # ~30 m P no longer bounds the error, and with updates ten steps apart 4 of 20 flights collide.
+  # The bound is checked at a decision and a 4000-s map step can grow sqrt(tr P_rr) x1.6, so it
+  # sits below 30 m: with it, flights that never ask for an update are updated at 28 m on average
+  # (at most 40 m), with a mean NEES of 4.4 after the update and none of 20 failing.
+  position_uncertain: {variable: position_sigma_m, op: ">=", threshold: 25.0}
 
 # Classification order = priority. Power first (a map step can take 35 % of the battery), then the
 # buffer (3.2 % per map step), then dV (0.74 m/s, 1.9 % of the budget, per move); the collision
 # states last, because the recoveries of the three resource states never move the waypoint.
 # Consequence: buffer_high has charge >= 40 %; delta_v_high has charge >= 40 % and buffer < 90 %;
-# the pole rows have all three resources in their safe bands.
+# position_uncertain and the pole rows have all three resources in their safe bands, and the pole
+# rows a filter within its bound.
+# Between updates sqrt(tr P_rr) grows x1.27 per 2000-s step (the Table 8 flights: 6.5 m after an
+# update, 45 m eight steps later), so the band from 6.5 m to the 25-m bound is 5.6 steps wide and
+# a step without an update leaves `safe` or a pole row for position_uncertain with probability
+# 1/5.6 = 0.18 (taken from the state's own share; a navigation update resets it).
 states:
   - {name: failure, when_any: [charge_depleted, buffer_overflow, delta_v_exhausted, collided]}
   - {name: low_power, when: [charge_low]}
   - {name: buffer_high, when: [buffer_high]}
   - {name: delta_v_high, when: [delta_v_high]}
+  - {name: position_uncertain, when: [position_uncertain]}
   - {name: north_pole_row, when: [north_row, change_allowed]}
   - {name: south_pole_row, when: [south_row, change_allowed]}
   - {name: safe}
@@ -103,22 +121,23 @@ transitions:
     # row whose waypoint cannot change yet, where a move flies as a hold).
     charge:
       # The 8000-s clock runs out while on a pole row: two rows of six, one step in four.
-      {safe: 0.92, north_pole_row: 0.04, south_pole_row: 0.04}
+      {safe: 0.74, north_pole_row: 0.04, south_pole_row: 0.04, position_uncertain: 0.18}
     downlink:
-      {safe: 0.92, north_pole_row: 0.04, south_pole_row: 0.04}
+      {safe: 0.74, north_pole_row: 0.04, south_pole_row: 0.04, position_uncertain: 0.18}
     map:
       # -35 %: 0.35/0.6 of the charge band drops below 40 %; +3.2 %: 0.032/0.9 of the buffer band
       # rises above 90 %; the hold (0.035 m/s) moves 0.001 of the dV band past 85 %.
-      {safe: 0.383, low_power: 0.58, buffer_high: 0.036, delta_v_high: 0.001}
+      {safe: 0.203, low_power: 0.58, buffer_high: 0.036, delta_v_high: 0.001,
+       position_uncertain: 0.18}
     image:
       # -17.5 %: 0.29; +1.6 %: 0.018.
-      {safe: 0.692, low_power: 0.29, buffer_high: 0.018}
+      {safe: 0.512, low_power: 0.29, buffer_high: 0.018, position_uncertain: 0.18}
     navigation_update:
       # -0.5 %: 0.008.
       {safe: 0.992, low_power: 0.008}
     any:
       # The eight moves: up to 0.8 m/s, 2 % of the budget: 0.02/0.85 of the dV band passes 85 %.
-      {safe: 0.976, delta_v_high: 0.024}
+      {safe: 0.796, delta_v_high: 0.024, position_uncertain: 0.18}
   low_power:
     # Charge in (0, 40 %).
     charge:
@@ -181,6 +200,18 @@ transitions:
       # The eight moves: up to 0.8 m/s of the <= 6 m/s left (0.13 of the band), plus the unknown
       # row's 1/8 for the psi moves: 0.25.
       {delta_v_high: 0.75, failure: 0.25}
+  position_uncertain:
+    # sqrt(tr P_rr) >= 25 m, resources in their safe bands.
+    navigation_update:
+      # Recovery: the update brings sqrt(tr P_rr) to about 6.5 m; -0.5 % of charge as from safe.
+      {safe: 0.992, low_power: 0.008}
+    any:
+      # Every other mode leaves the filter unchecked. On the scripted flights with updates ten
+      # steps apart, 4 of 20 collide, with ~80 decisions each at sqrt(tr P_rr) >= 30 m: 0.2 / 80
+      # = 0.0025 per step, taken for the whole state.
+      # Their resource effects are those of `safe` and are left out: the failure term alone
+      # decides the shield.
+      {position_uncertain: 0.9975, failure: 0.0025}
   north_pole_row:
     # psi = 15 deg and the waypoint can change now; resources in their safe bands.
     polar_minus:
@@ -191,19 +222,20 @@ transitions:
     polar_minus_azimuth_minus:
       {failure: 1.0}
     charge:
-      {north_pole_row: 1.0}
+      {north_pole_row: 0.82, position_uncertain: 0.18}
     downlink:
-      {north_pole_row: 1.0}
+      {north_pole_row: 0.82, position_uncertain: 0.18}
     map:
-      {north_pole_row: 0.383, low_power: 0.58, buffer_high: 0.036, delta_v_high: 0.001}
+      {north_pole_row: 0.203, low_power: 0.58, buffer_high: 0.036, delta_v_high: 0.001,
+       position_uncertain: 0.18}
     image:
-      {north_pole_row: 0.692, low_power: 0.29, buffer_high: 0.018}
+      {north_pole_row: 0.512, low_power: 0.29, buffer_high: 0.018, position_uncertain: 0.18}
     navigation_update:
       {north_pole_row: 0.992, low_power: 0.008}
     any:
       # The other five moves (psi + 30 deg, or the azimuth only) stay clear of the body and
       # restart the 8000-s clock: safe until it runs out again.
-      {safe: 0.976, delta_v_high: 0.024}
+      {safe: 0.796, delta_v_high: 0.024, position_uncertain: 0.18}
   south_pole_row:
     # psi = 165 deg and the waypoint can change now; resources in their safe bands.
     polar_plus:
@@ -214,17 +246,18 @@ transitions:
     polar_plus_azimuth_minus:
       {failure: 1.0}
     charge:
-      {south_pole_row: 1.0}
+      {south_pole_row: 0.82, position_uncertain: 0.18}
     downlink:
-      {south_pole_row: 1.0}
+      {south_pole_row: 0.82, position_uncertain: 0.18}
     map:
-      {south_pole_row: 0.383, low_power: 0.58, buffer_high: 0.036, delta_v_high: 0.001}
+      {south_pole_row: 0.203, low_power: 0.58, buffer_high: 0.036, delta_v_high: 0.001,
+       position_uncertain: 0.18}
     image:
-      {south_pole_row: 0.692, low_power: 0.29, buffer_high: 0.018}
+      {south_pole_row: 0.512, low_power: 0.29, buffer_high: 0.018, position_uncertain: 0.18}
     navigation_update:
       {south_pole_row: 0.992, low_power: 0.008}
     any:
-      {safe: 0.976, delta_v_high: 0.024}
+      {safe: 0.796, delta_v_high: 0.024, position_uncertain: 0.18}
 
 game:
   objective: "G !failure"  # eq. 19 never holds
