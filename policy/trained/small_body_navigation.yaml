@@ -6,7 +6,7 @@ scenario: "small_body"
 code_version: "fb375a4"
 steps_trained: 2000000
 seed: 1
-evaluation_score: 0.9603666666666664
+evaluation_score: 0.9713666666666665
 observation:
   names: ["r_sc_x", "r_sc_y", "r_sc_z", "v_sc_x", "v_sc_y", "v_sc_z", "r_target_x", "r_target_y", "r_target_z", "r_waypoint_x", "r_waypoint_y", "r_waypoint_z", "r_previous_x", "r_previous_y", "r_previous_z", "targets_imaged", "targets_downlinked", "charge_fraction", "eclipse", "buffer_fraction", "delta_v_used", "ground_station", "log_var_r_x", "log_var_r_y", "log_var_r_z", "log_var_v_x", "log_var_v_y", "log_var_v_z"]
   normalization:
