@@ -91,6 +91,7 @@ void reflect(M& m, V&& v) {
   CORVUS_FIELD(navigation_mode);
   CORVUS_FIELD(propagated_position_m);
   CORVUS_FIELD(propagated_velocity_m_s);
+  CORVUS_FIELD(propagated_transition);
 }
 
 template <MessageOf<msg::Resources> M, class V>
