@@ -84,6 +84,16 @@ void copy_state(const HillState& x, std::array<double, N>& r, std::array<double,
   }
 }
 
+// A 6 × 6 matrix as the messages carry it: 36 doubles, row-major.
+using RowMajorStateMatrix = Eigen::Matrix<double, 6, 6, Eigen::RowMajor>;
+void copy_row_major(const nav::StateMatrix& matrix, double* out) {
+  Eigen::Map<RowMajorStateMatrix> row_major(out);
+  row_major = matrix;
+}
+nav::StateMatrix from_row_major(const double* in) {
+  return Eigen::Map<const RowMajorStateMatrix>(in);
+}
+
 std::optional<std::string> check_record(const msg::ExecutiveRecord& r, int actions) {
   if (auto e = check_index("record.requested_mode", r.requested_mode(), actions)) return e;
   if (auto e = check_index("record.commanded_mode", r.commanded_mode(), actions)) return e;
@@ -207,9 +217,7 @@ void fill_small_body_measurement(const sim::SmallBodyTelemetry& tm,
   m.valid(msg::MEASURED_POSITION | msg::MEASURED_VELOCITY);
   copy_state(tm.measurement, m.position_m(), m.velocity_m_s());
   copy_state(tm.flight_state, m.propagated_position_m(), m.propagated_velocity_m_s());
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 6; ++j)
-      m.propagated_transition()[static_cast<std::size_t>(6 * i + j)] = tm.flight_transition(i, j);
+  copy_row_major(tm.flight_transition, m.propagated_transition().data());
   m.navigation_mode(tm.navigation_measurement);
   // Table 2's white-noise sigmas (0 when the scenario's observation is the truth).
   const bool noisy = scenario.observation == sim::SmallBodyObservation::noisy;
@@ -294,11 +302,7 @@ HillState propagated_hill_state(const msg::Measurement& m) {
   return hill_state(m.propagated_position_m(), m.propagated_velocity_m_s());
 }
 nav::StateMatrix propagated_transition(const msg::Measurement& m) {
-  nav::StateMatrix phi;
-  for (int i = 0; i < 6; ++i)
-    for (int j = 0; j < 6; ++j)
-      phi(i, j) = m.propagated_transition()[static_cast<std::size_t>(6 * i + j)];
-  return phi;
+  return from_row_major(m.propagated_transition().data());
 }
 HillState truth_hill_state(const msg::Truth& m) {
   return hill_state(m.position_m(), m.velocity_m_s());
@@ -327,9 +331,7 @@ void fill_small_body_estimate(const msg::Header& boundary, std::uint8_t kind,
   e.state().resize(6);
   for (int i = 0; i < 6; ++i) e.state()[static_cast<std::size_t>(i)] = state[i];
   e.covariance().resize(36);
-  for (int r = 0; r < 6; ++r)
-    for (int c = 0; c < 6; ++c)
-      e.covariance()[static_cast<std::size_t>(6 * r + c)] = covariance(r, c);
+  copy_row_major(covariance, e.covariance().data());
 }
 
 // ---- policy ------------------------------------------------------------------------------------

@@ -676,7 +676,7 @@ TEST(SmallBodyEnvEkf, TheFilterIsConsistentOverAMonteCarloWithMovesAndSparseUpda
     ASSERT_EQ(updates, static_cast<int>(posterior_sum.size()));
   }
   const int n = static_cast<int>(posterior_sum.size());
-  ASSERT_GT(n, 40);  // 7 days of 9000-s cycles with two updates each
+  ASSERT_GT(n, 40);  // 7 days of 9000-s cycles (4 × 2000 s + the 1000-s update): 67 updates
   int posterior_not_above = 0, prior_not_above = 0;
   double posterior_mean = 0.0, prior_mean = 0.0;
   for (int j = 0; j < n; ++j) {

@@ -380,8 +380,9 @@ TEST(SmallBodySim, TheControllerActsOnTheFlightSoftwaresEstimateWhenAsked) {
 TEST(SmallBodySim, FlightTransitionCarriesTheEstimateErrorAcrossAMove) {
   // Truth and flight software fly the same commanded control, so their difference e = x − x̂
   // obeys ė = f(x) − f(x̂) ≈ A(x̂) e: to first order e(T) = Φ e(0) with Φ along the flight
-  // software's own arc (Algorithm 1 lines 4-7), whatever the control did. Across a 400-m move
-  // that arc is far from the coasting arc from x̂(0), and the coasting Φ (here by central
+  // software's own arc (Algorithm 1 lines 4-7), whatever the control did. In a step that flies
+  // towards the next waypoint (over 300 m, asserted below) that arc is far from the coasting arc
+  // from x̂(0), and the coasting Φ (here by central
   // differences of the uncontrolled propagation) mispredicts e. The residual of the flight Φ is
   // the second-order term, ≈ ½ |∂²f/∂r²| |e|² T² ≈ 9 μ/r⁴ |e|² T² / 2 ≈ 2e-3 m for |e| ≈ 3 m.
   const WaypointIndex from{2, 0};
