@@ -17,15 +17,18 @@ namespace {
 
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
+// One domain per test: ctest runs the two tests of this file at once, and an outage injected for
+// one must not reach the other's reader.
 constexpr int kOutageDomain = 188;
+constexpr int kUntilFurtherNoticeDomain = 150;
 
 std::string corvus() {
   return (fs::read_symlink("/proc/self/exe").parent_path() / "corvus").string();
 }
 
-int run(const std::string& args) {
-  const std::string cmd = corvus() + " outage inject --domain-id " + std::to_string(kOutageDomain) +
-                          " " + args + " > /dev/null";
+int run(const std::string& args, int domain = kOutageDomain) {
+  const std::string cmd = corvus() + " outage inject --domain-id " + std::to_string(domain) + " " +
+                          args + " > /dev/null";
   const int status = std::system(cmd.c_str());
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
@@ -60,10 +63,10 @@ TEST(OutageInject, ReachesAReaderWithWhatTheCommandLineSaid) {
 TEST(OutageInject, UntilFurtherNoticeWithoutADuration) {
   corvus::dds::ParticipantOptions po;
   po.name = "outage_reader";
-  po.domain_id = kOutageDomain;
+  po.domain_id = kUntilFurtherNoticeDomain;
   corvus::dds::Participant participant(po);
   corvus::dds::Reader reader(participant, corvus::dds::topics::ground_outage);
-  ASSERT_EQ(run("--station all --start 0"), 0);
+  ASSERT_EQ(run("--station all --start 0", kUntilFurtherNoticeDomain), 0);
   corvus::msg::Outage o;
   bool have = false;
   const auto until = std::chrono::steady_clock::now() + 5s;
