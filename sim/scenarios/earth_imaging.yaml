@@ -80,7 +80,13 @@ control:                        # MRP feedback, Schaub & Junkins ch. 8 (no integ
 
 imaging:
   image_a_interval_s: 360.0     # T_A, unstated: two decision steps, so the FSM alternates within a pass
-  image_b_interval_s: 540.0     # T_B >= T_A (eq. 4), unstated: three decision steps
+  image_b_interval_s: 360.0     # T_B >= T_A (eq. 4), unstated: two decision steps. Sec. IV says the
+                                # episode return reaches its maximum of 1 when the correct image type
+                                # is taken at every imaging opportunity, so eq. 4 must prefer an image
+                                # at every step of a pass flown by the FSM: that holds exactly when
+                                # t_step < T_A <= T_B <= 2 t_step (A B A B ...). T_B = 3 steps left
+                                # charge/dump steps in the pass (A B A x A B A x), a maximum of 0.8
+                                # and a reward optimum off the FSM (tests/unit/imaging_fsm_test.cpp)
   mode_switch_failure_probability: 0.01  # "stochastic failure model" (Sec. VI.A); 1 % per switch (Fig. 5)
 
 randomization:                  # per-episode initial state, drawn from the episode seed (Sec. VI.A)
@@ -100,8 +106,8 @@ randomization:                  # per-episode initial state, drawn from the epis
 
 observation:                    # the 12 values of Sec. V, scaled to order 1
   body_rate_scale_rad_s: 0.01   # rate norm divided by the Table I tumble limit
-  time_scale_s: 540.0           # times since images divided by T_B ...
-  time_cap_s: 1080.0            # ... after capping them at 2 T_B: eq. 4 only compares t with T_A and
+  time_scale_s: 360.0           # times since images divided by T_B ...
+  time_cap_s: 720.0             # ... after capping them at 2 T_B: eq. 4 only compares t with T_A and
                                 # T_B, and an uncapped count ties the policy to the time of the
                                 # training target's pass (Boulder-trained, uncapped: FSM match 0.76 at
                                 # Boulder but 0.28 over the Indian Ocean)
