@@ -206,11 +206,11 @@ TEST(EarthImagingEnv, ObservationIsTheTwelveScaledValuesOfSectionV) {
   EXPECT_DOUBLE_EQ(obs[7], tm.body_rate_norm_rad_s / 0.01);
   EXPECT_DOUBLE_EQ(obs[8], tm.max_wheel_speed_fraction);
   EXPECT_DOUBLE_EQ(obs[9], tm.charge_fraction);
-  // Both images were due at reset (t = T_A, T_B); one charging step later each grew by 180 s,
-  // scaled by T_B = 540 s.
-  EXPECT_DOUBLE_EQ(obs[10], (360.0 + 180.0) / 540.0);
-  EXPECT_DOUBLE_EQ(obs[11], (540.0 + 180.0) / 540.0);
-  // Ten more steps without imaging: both counters pass the 1080 s cap and read 2.
+  // Both images were due at reset (t = T_A = T_B = 360 s); one charging step later each grew by
+  // 180 s, scaled by T_B.
+  EXPECT_DOUBLE_EQ(obs[10], (360.0 + 180.0) / 360.0);
+  EXPECT_DOUBLE_EQ(obs[11], (360.0 + 180.0) / 360.0);
+  // Ten more steps without imaging: both counters pass the 720 s cap and read 2.
   for (int k = 0; k < 10; ++k) env.step(2);
   EXPECT_DOUBLE_EQ(env.observation()[10], 2.0);
   EXPECT_DOUBLE_EQ(env.observation()[11], 2.0);

@@ -8,6 +8,7 @@
 #include "nodes/executive/imaging_fsm.hpp"
 #include "nodes/executive/mode_executive.hpp"
 #include "policy/env/earth_imaging_env.hpp"
+#include "sim/scenarios/earth_imaging_scenario.hpp"
 
 namespace corvus {
 namespace {
@@ -82,25 +83,22 @@ TEST(ImagingFsm, FollowingThePreferenceGivesTheHandWorkedPattern) {
   }
 }
 
-// What eqs 5-6 reward over one pass of N in-view steps (perfect pointing, T_A = 2 steps, T_B = 3):
-// f = 1 for an image of the preferred type, 0.1 for any other image, 0 for charge/dump. Worked by
-// hand from eqs 2-4 (a = an off-preference A image, x = charge):
+// What eqs 5-6 reward over one pass of N in-view steps with perfect pointing: f = 1 for an image
+// of the preferred type, 0.1 for any other image, 0 for charge/dump (a = an off-preference A
+// image, x = charge). Worked by hand from eqs 2-4 for T_A = 2 steps, T_B = 3 steps (the earlier
+// choice of T_B, kept here as the counter-example):
 //   N = 9:  following the FSM, ABAxABAxA, earns 7.0; ABAaBAaBA earns 7 + 2 x 0.1 = 7.2 with
 //           7 of its 9 images matching (0.778);
 //   N = 10: following the FSM, ABAxABAxAB, earns 8.0; ABAaBAxABA earns 8 + 0.1 = 8.1 with 8 of
 //           its 9 images matching (0.889).
-// An exhaustive search over all 3^N schedules confirms that no schedule earns more. So the
-// reward-optimal behaviour itself matches the FSM less on a 9-step pass than on a 10-step one,
-// which is why the FSM-match rate is compared across targets with care
-// (docs/policy_earth_imaging.md).
 struct PassScore {
   double reward = 0.0;
   int images = 0;
   int matched = 0;
 };
 
-PassScore score_pass(const std::string& schedule) {
-  ImagingFsm fsm({360.0, 540.0});
+PassScore score_pass(const std::string& schedule, executive::ImagingRequirements req) {
+  ImagingFsm fsm(req);
   fsm.reset(1e6, 1e6);  // long since the last images: the pass opens preferring A
   PassScore s;
   for (const char c : schedule) {
@@ -119,7 +117,24 @@ PassScore score_pass(const std::string& schedule) {
   return s;
 }
 
-double best_reward_over_all_schedules(int n) {
+// The schedule eq. 4 prescribes over n in-view steps: its preferred image, or charge ('x').
+std::string fsm_schedule(int n, executive::ImagingRequirements req) {
+  ImagingFsm fsm(req);
+  fsm.reset(1e6, 1e6);
+  std::string schedule;
+  for (int k = 0; k < n; ++k) {
+    const auto p = fsm.preferred();
+    const ImagingMode mode = p.contains(ImagingMode::image_a)   ? ImagingMode::image_a
+                             : p.contains(ImagingMode::image_b) ? ImagingMode::image_b
+                                                                : ImagingMode::charge;
+    schedule += mode == ImagingMode::image_a ? 'A' : mode == ImagingMode::image_b ? 'B' : 'x';
+    fsm.advance(mode, true, step_s);
+  }
+  return schedule;
+}
+
+// Exhaustive search over all 3^n schedules of A, B and charge.
+double best_reward_over_all_schedules(int n, executive::ImagingRequirements req) {
   double best = 0.0;
   std::string schedule(static_cast<std::size_t>(n), 'x');
   int total = 1;
@@ -127,28 +142,68 @@ double best_reward_over_all_schedules(int n) {
   for (int code = 0; code < total; ++code) {
     int c = code;
     for (int i = 0; i < n; ++i, c /= 3) schedule[static_cast<std::size_t>(i)] = "ABx"[c % 3];
-    best = std::max(best, score_pass(schedule).reward);
+    best = std::max(best, score_pass(schedule, req).reward);
   }
   return best;
 }
 
-TEST(EarthImagingReward, RewardOptimalPassesTakeOffPreferenceImages) {
-  const PassScore fsm9 = score_pass("ABAxABAxA");
-  const PassScore best9 = score_pass("ABAaBAaBA");
+constexpr executive::ImagingRequirements three_step_b{360.0, 540.0};
+
+TEST(EarthImagingReward, WithThreeStepTbTheRewardOptimumLeavesTheFsm) {
+  const PassScore fsm9 = score_pass("ABAxABAxA", three_step_b);
+  const PassScore best9 = score_pass("ABAaBAaBA", three_step_b);
+  EXPECT_EQ(fsm_schedule(9, three_step_b), "ABAxABAxA");
   EXPECT_NEAR(fsm9.reward, 7.0, 1e-12);
   EXPECT_EQ(fsm9.matched, fsm9.images);
   EXPECT_NEAR(best9.reward, 7.2, 1e-12);
   EXPECT_EQ(best9.images, 9);
   EXPECT_EQ(best9.matched, 7);
-  EXPECT_NEAR(best_reward_over_all_schedules(9), 7.2, 1e-12);
+  EXPECT_NEAR(best_reward_over_all_schedules(9, three_step_b), 7.2, 1e-12);
 
-  const PassScore fsm10 = score_pass("ABAxABAxAB");
-  const PassScore best10 = score_pass("ABAaBAxABA");
+  const PassScore fsm10 = score_pass("ABAxABAxAB", three_step_b);
+  const PassScore best10 = score_pass("ABAaBAxABA", three_step_b);
   EXPECT_NEAR(fsm10.reward, 8.0, 1e-12);
   EXPECT_NEAR(best10.reward, 8.1, 1e-12);
   EXPECT_EQ(best10.images, 9);
   EXPECT_EQ(best10.matched, 8);
-  EXPECT_NEAR(best_reward_over_all_schedules(10), 8.1, 1e-12);
+  EXPECT_NEAR(best_reward_over_all_schedules(10, three_step_b), 8.1, 1e-12);
+}
+
+// 000 Sec. IV: "the agent receives a maximum cumulative reward of 1 at the end of an episode if it
+// takes the correct image type with perfect pointing accuracy at every imaging opportunity". With
+// eq. 5's 1/N per step that needs eq. 4 to prefer an image at every one of the N steps of a pass
+// flown by the FSM, and Sec. VI.C's agent "switches between imaging modes" within a pass, so both
+// types must be preferred in turn. Scanning T_A <= T_B over a 30-s grid, both hold for every pass
+// length up to 12 exactly when t_step < T_A <= T_B <= 2 t_step (T_A <= t_step prefers A at every
+// step; T_B > 2 t_step leaves charge/dump steps).
+TEST(EarthImagingReward, TheMaximumOfOneHoldsExactlyForTaAndTbWithinTwoSteps) {
+  int allowed = 0;
+  for (double t_a = 30.0; t_a <= 720.0; t_a += 30.0) {
+    for (double t_b = t_a; t_b <= 720.0; t_b += 30.0) {
+      const executive::ImagingRequirements req{t_a, t_b};
+      bool every_step_images = true;
+      for (int n = 1; n <= 12; ++n)
+        every_step_images = every_step_images && score_pass(fsm_schedule(n, req), req).reward == n;
+      const bool alternates = fsm_schedule(12, req).find('B') != std::string::npos;
+      const bool within_two_steps = t_a > step_s && t_b <= 2.0 * step_s;
+      EXPECT_EQ(every_step_images && alternates, within_two_steps)
+          << "T_A " << t_a << " s, T_B " << t_b << " s";
+      allowed += within_two_steps ? 1 : 0;
+    }
+  }
+  EXPECT_EQ(allowed, 21);  // T_A in 210..360 s (6 values), T_B from T_A to 360 s: 6+5+...+1
+}
+
+TEST(EarthImagingReward, TheScenarioFsmAlternatesAndIsTheRewardOptimum) {
+  const auto scenario = sim::load_earth_imaging_scenario("", {});
+  const executive::ImagingRequirements req{scenario.image_a_interval_s,
+                                           scenario.image_b_interval_s};
+  EXPECT_EQ(fsm_schedule(10, req), "ABABABABAB");
+  for (int n = 1; n <= 10; ++n) {
+    const PassScore fsm = score_pass(fsm_schedule(n, req), req);
+    EXPECT_EQ(fsm.matched, n);
+    EXPECT_NEAR(best_reward_over_all_schedules(n, req), fsm.reward, 1e-12) << n << " steps";
+  }
 }
 
 TEST(ModeExecutive, ModesBecomeTheConfigurationsOfSectionIII) {

@@ -14,10 +14,23 @@ namespace {
 
 const std::string shipped = std::string(CORVUS_SOURCE_DIR) + "/policy/trained/earth_imaging.yaml";
 
-policy::EarthImagingEvalResult evaluate(policy::EarthImagingPolicy& pi, bool shield) {
-  policy::EarthImagingEnv env(sim::load_earth_imaging_scenario("", {}),
+policy::EarthImagingEvalResult evaluate(policy::EarthImagingPolicy& pi, bool shield,
+                                        const std::string& site = "boulder") {
+  policy::EarthImagingEnv env(sim::load_earth_imaging_scenario("", {"site=" + site}),
                               shield::Shield::embedded("earth_imaging"), {shield});
   return policy::evaluate_earth_imaging(env, pi, 30, 3000000);
+}
+
+double mean_fsm_match(const policy::EarthImagingEvalResult& r) {
+  double sum = 0.0;
+  for (const auto& e : r.episodes) sum += e.fsm_match_fraction;
+  return sum / static_cast<double>(r.episodes.size());
+}
+
+int failures(const policy::EarthImagingEvalResult& r) {
+  int n = 0;
+  for (const auto& e : r.episodes) n += e.failed ? 1 : 0;
+  return n;
 }
 
 double mean_return(const policy::EarthImagingEvalResult& r) {
@@ -31,15 +44,22 @@ TEST(TrainedEarthImagingPolicy, FliesSafelyAndBeatsRandom) {
   const auto random = policy::make_random_policy();
   const auto t = evaluate(*trained, true);
   const auto r = evaluate(*random, true);
-  int failures = 0;
-  double matched = 0.0;
-  for (const auto& e : t.episodes) {
-    failures += e.failed;
-    matched += e.fsm_match_fraction;
-  }
-  EXPECT_EQ(failures, 0);
-  EXPECT_GT(matched / t.episodes.size(), 0.8);  // random: about 0.46
+  EXPECT_EQ(failures(t), 0);
+  EXPECT_GT(mean_fsm_match(t), 0.8);  // random: about 0.46
   EXPECT_GT(mean_return(t), mean_return(r) + 0.3);
+}
+
+// 000 Secs VI.C-D: the same network, not retrained, images the Indian Ocean target and a lunar
+// target as it does Boulder. The measure: FSM match within 10 % of Boulder's, no failures.
+TEST(TrainedEarthImagingPolicy, GeneralisesToTheIndianOceanAndTheMoonWithoutRetraining) {
+  const auto trained = policy::make_earth_imaging_network_policy(shipped);
+  const auto boulder = evaluate(*trained, true, "boulder");
+  const double boulder_match = mean_fsm_match(boulder);
+  for (const char* site : {"indian_ocean", "lunar"}) {
+    const auto r = evaluate(*trained, true, site);
+    EXPECT_EQ(failures(r), 0) << site;
+    EXPECT_GE(mean_fsm_match(r), 0.9 * boulder_match) << site;
+  }
 }
 
 }  // namespace
