@@ -8,6 +8,7 @@
 #include "policy/eval/earth_imaging_eval.hpp"
 #include "policy/eval/network_policy.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
+#include "tests/support/episode_statistics.hpp"
 
 namespace corvus {
 namespace {
@@ -22,21 +23,15 @@ policy::EarthImagingEvalResult evaluate(policy::EarthImagingPolicy& pi, bool shi
 }
 
 double mean_fsm_match(const policy::EarthImagingEvalResult& r) {
-  double sum = 0.0;
-  for (const auto& e : r.episodes) sum += e.fsm_match_fraction;
-  return sum / static_cast<double>(r.episodes.size());
-}
-
-int failures(const policy::EarthImagingEvalResult& r) {
-  int n = 0;
-  for (const auto& e : r.episodes) n += e.failed ? 1 : 0;
-  return n;
+  return test::mean_over_episodes(r, [](const auto& e) { return e.fsm_match_fraction; });
 }
 
 double mean_return(const policy::EarthImagingEvalResult& r) {
-  double sum = 0.0;
-  for (const auto& e : r.episodes) sum += e.episode_return;
-  return sum / static_cast<double>(r.episodes.size());
+  return test::mean_over_episodes(r, [](const auto& e) { return e.episode_return; });
+}
+
+int failures(const policy::EarthImagingEvalResult& r) {
+  return test::failed_episodes(r);
 }
 
 TEST(TrainedEarthImagingPolicy, FliesSafelyAndBeatsRandom) {

@@ -16,6 +16,7 @@
 #include "policy/env/small_body_env.hpp"
 #include "policy/env/small_body_setup.hpp"
 #include "policy/eval/small_body_eval.hpp"
+#include "tests/support/episode_statistics.hpp"
 
 namespace corvus {
 namespace {
@@ -31,21 +32,15 @@ policy::SmallBodyEvalResult evaluate(const std::string& file, const std::vector<
 }
 
 double mean_reward(const policy::SmallBodyEvalResult& r) {
-  double sum = 0.0;
-  for (const auto& e : r.episodes) sum += e.episode_return;
-  return sum / static_cast<double>(r.episodes.size());
+  return test::mean_over_episodes(r, [](const auto& e) { return e.episode_return; });
 }
 
 double mean_delta_v(const policy::SmallBodyEvalResult& r) {
-  double sum = 0.0;
-  for (const auto& e : r.episodes) sum += e.delta_v_m_s;
-  return sum / static_cast<double>(r.episodes.size());
+  return test::mean_over_episodes(r, [](const auto& e) { return e.delta_v_m_s; });
 }
 
 int failures(const policy::SmallBodyEvalResult& r) {
-  int n = 0;
-  for (const auto& e : r.episodes) n += e.failed ? 1 : 0;
-  return n;
+  return test::failed_episodes(r);
 }
 
 TEST(TrainedSmallBodyPolicy, Table7MeetsThePaperOnTruthAndEkf) {
