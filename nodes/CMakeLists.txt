@@ -50,7 +50,7 @@ corvus_embed_text(corvus_dds dds_profile_text ${CMAKE_CURRENT_SOURCE_DIR}/dds/pr
 # ---- corvus_launch: `corvus launch` — launch files checked against the node parameter schema
 # table (nodes/launch/node_schema.hpp, which node executables reuse for their own command lines)
 # and the process supervisor. No DDS entities: it links corvus_dds only for the /dev/shm clean-up
-# after a killed node.
+# after a killed node and for the participant-id range a respawned node is given.
 file(GLOB CORVUS_LAUNCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/launch/*.cpp)
 add_library(corvus_launch STATIC ${CORVUS_LAUNCH_SOURCES})
 target_include_directories(corvus_launch PUBLIC ${CMAKE_SOURCE_DIR})

@@ -2,6 +2,7 @@
 
 #include <arpa/inet.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cstdlib>
 #include <fstream>
@@ -56,6 +57,35 @@ int resolve_domain_id(std::optional<int> explicit_id) {
   if (id < 0 || id > kMaxDomainId) {
     throw DdsError(origin + " " + std::to_string(id) + ": expected a domain id in 0.." +
                    std::to_string(kMaxDomainId));
+  }
+  return id;
+}
+
+int max_participant_id(int domain_id) {
+  return std::min(119, (65535 - 7411 - 250 * domain_id) / 2);
+}
+
+std::optional<int> resolve_participant_id(std::optional<int> explicit_id, int domain_id) {
+  int id = 0;
+  std::string origin = "participant id";
+  if (explicit_id) {
+    id = *explicit_id;
+  } else if (const char* env = std::getenv("CORVUS_DDS_PARTICIPANT_ID"); env != nullptr) {
+    origin = "CORVUS_DDS_PARTICIPANT_ID";
+    const std::string_view text(env);
+    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), id);
+    if (ec != std::errc() || end != text.data() + text.size() || text.empty()) {
+      throw DdsError("CORVUS_DDS_PARTICIPANT_ID='" + std::string(text) +
+                     "': expected an integer participant id in 0.." +
+                     std::to_string(max_participant_id(domain_id)));
+    }
+  } else {
+    return std::nullopt;
+  }
+  if (id < 0 || id > max_participant_id(domain_id)) {
+    throw DdsError(origin + " " + std::to_string(id) + ": expected a participant id in 0.." +
+                   std::to_string(max_participant_id(domain_id)) + " on domain " +
+                   std::to_string(domain_id));
   }
   return id;
 }
@@ -390,6 +420,8 @@ ParticipantCore::ParticipantCore(ParticipantOptions options)
     }
   }
   qos.name(options_.name);
+  if (const auto id = resolve_participant_id(options_.participant_id, domain_id_))
+    qos.wire_protocol().participant_id = *id;
 
   factory_ = fdds::DomainParticipantFactory::get_shared_instance();
   // The listener only serves participant discovery: no status is routed to it, so reader data

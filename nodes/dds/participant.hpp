@@ -81,7 +81,12 @@ std::string_view transports_name(Transports transports);
 struct ParticipantOptions {
   std::string name = "corvus";   ///< node name: participant name, heartbeat source
   std::optional<int> domain_id;  ///< else CORVUS_DOMAIN_ID, else 0
-  std::string profile_path;      ///< else CORVUS_DDS_PROFILE, else the embedded profile
+  /// RTPS participant id (it fixes the participant's ports); else CORVUS_DDS_PARTICIPANT_ID, else
+  /// the first free one. `corvus launch` gives a respawned node a fresh id: Fast DDS 2.9 recreates
+  /// the shared-memory port of a killed participant that a new one takes over, while its peers
+  /// keep writing into the old segment, so a respawn on the same id may never hear them.
+  std::optional<int> participant_id;
+  std::string profile_path;  ///< else CORVUS_DDS_PROFILE, else the embedded profile
   /// Applied to the embedded profile's QoS (and checked for confinement again); a profile file
   /// takes only loopback_default.
   Transports transports = Transports::loopback_default;
@@ -91,6 +96,15 @@ struct ParticipantOptions {
 
 /// Domain id from the option, CORVUS_DOMAIN_ID or 0. Throws DdsError naming the bad value.
 int resolve_domain_id(std::optional<int> explicit_id);
+
+/// Largest participant id whose ports fit in 16 bits on `domain_id` (RTPS 2.2 Sec. 9.6.1.1 well-
+/// known ports: the user unicast port is PB + DG·domain + d3 + PG·participant = 7400 + 250 d +
+/// 11 + 2 p), and at most 119, where the domain's 250 ports end.
+int max_participant_id(int domain_id);
+
+/// Participant id from the option, CORVUS_DDS_PARTICIPANT_ID, or nullopt (the first free one).
+/// Throws DdsError naming the bad value.
+std::optional<int> resolve_participant_id(std::optional<int> explicit_id, int domain_id);
 
 /// Why `qos` could send or listen beyond loopback, or nullopt if it cannot: builtin transports,
 /// a transport other than SHM/UDPv4, a UDPv4 transport without a whitelist of 127.x addresses,

@@ -11,6 +11,7 @@
 #include <cstdio>
 #include <set>
 
+#include "nodes/dds/participant.hpp"
 #include "nodes/dds/shm_cleanup.hpp"
 
 extern char** environ;
@@ -80,6 +81,25 @@ std::vector<std::string> Supervisor::environment_of(const NodeSpec& spec) const 
   return env;
 }
 
+// A respawned node's participant id is one no node of this launch has had. On the killed node's
+// id it would take over that participant's shared-memory port, which Fast DDS 2.9 recreates
+// while the peers may go on writing into the old segment, so the respawn may never hear them
+// (the likely cause of a respawned nav that got no measurement for 255 steps). Automatic ids are
+// the lowest free ones; respawns count up from kFirstRespawnParticipantId, which is also the end of
+// the profile's maxInitialPeersRange: the respawn announces itself to the nodes' ids.
+void Supervisor::give_fresh_participant_id(const NodeSpec& spec, std::vector<std::string>& env) {
+  constexpr std::string_view key = "CORVUS_DDS_PARTICIPANT_ID=";
+  for (const std::string& entry : spec.environment)
+    if (entry.rfind(key, 0) == 0) return;  // the launch file chose one
+  constexpr int kFirstRespawnParticipantId = 32;
+  const int last =
+      dds::max_participant_id(options_.domain_id >= 0 ? options_.domain_id : dds::kMaxDomainId);
+  const int count = last - kFirstRespawnParticipantId + 1;
+  const int id = kFirstRespawnParticipantId + fresh_participant_ids_given_++ % count;
+  std::erase_if(env, [&](const std::string& e) { return e.rfind(key, 0) == 0; });
+  env.push_back(std::string(key) + std::to_string(id));
+}
+
 bool Supervisor::any_active() const {
   return std::any_of(nodes_.begin(), nodes_.end(),
                      [](const Node& n) { return n.state != State::kDone; });
@@ -103,6 +123,7 @@ void Supervisor::start(std::size_t index, Clock::time_point now) {
     SpawnRequest request;
     request.argv = node.spec.argv;
     request.environment = environment_of(node.spec);
+    if (!node.outcome.runs.empty()) give_fresh_participant_id(node.spec, request.environment);
     request.stdout_fd = out.write.get();
     request.stderr_fd = err.write.get();
     ChildProcess child = ChildProcess::spawn(request);
@@ -203,9 +224,9 @@ void Supervisor::on_exit(std::size_t index, ExitStatus status, Clock::time_point
     return;
   }
 
-  // A killed node's shared-memory files are removed at the end of the launch, not now: a
-  // respawned node takes the same participant id and so the same port, and its peers would go on
-  // writing into the unlinked segment of the dead one (the respawn would never hear them).
+  // A killed node's shared-memory files are removed at the end of the launch, not now: its peers
+  // still map its port until they drop the dead participant (a respawn takes another id and port,
+  // give_fresh_participant_id).
   if (status.signal != 0 && killed_while_running_.empty())
     killed_while_running_ = node.spec.name + " was " + status.describe();
   if (status.success()) {

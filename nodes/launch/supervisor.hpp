@@ -119,6 +119,7 @@ class Supervisor {
   void write_out(int fd, std::string_view text);
   void start_due(Clock::time_point now);
   void start(std::size_t index, Clock::time_point now);
+  void give_fresh_participant_id(const NodeSpec& spec, std::vector<std::string>& env);
   void on_exit(std::size_t index, ExitStatus status, Clock::time_point now);
   void after_failure(std::size_t index, const std::string& what, Clock::time_point now);
   void begin_stop(const std::string& why, Clock::time_point now);
@@ -148,7 +149,8 @@ class Supervisor {
   std::optional<Clock::time_point> drain_deadline_;
   bool stop_fd_open_ = true;
   bool killed_while_stopping_ = false;
-  std::string killed_while_running_;  ///< the first node killed during the run, for the clean-up
+  std::string killed_while_running_;     ///< the first node killed during the run, for the clean-up
+  int fresh_participant_ids_given_ = 0;  ///< respawns given a participant id of their own
   int interrupted_by_ = 0;
   std::string start_failure_;
   std::optional<std::size_t> trigger_;  // the on_exit: shutdown node that ended the run

@@ -62,6 +62,7 @@ constexpr int kDomainSigterm = 176;
 constexpr int kDomainKeepLive = 177;
 constexpr int kDomainCallback = 178;
 constexpr int kDomainAllocation = 179;
+constexpr int kDomainParticipantId = 151;
 constexpr int kDomainInert = 180;
 constexpr int kDomainProfile = 181;
 
@@ -354,6 +355,63 @@ TEST(DdsParticipant, DomainIdComesFromTheCallerOrTheEnvironment) {
   EXPECT_THROW(cdds::resolve_domain_id(std::nullopt), cdds::DdsError);
   ::unsetenv("CORVUS_DOMAIN_ID");
   EXPECT_THROW(cdds::resolve_domain_id(-1), cdds::DdsError);
+}
+
+TEST(DdsParticipant, ParticipantIdComesFromTheCallerOrTheEnvironment) {
+  ::unsetenv("CORVUS_DDS_PARTICIPANT_ID");
+  EXPECT_EQ(cdds::resolve_participant_id(std::nullopt, 0), std::nullopt);  // the first free one
+  EXPECT_EQ(cdds::resolve_participant_id(5, 0), 5);
+  ::setenv("CORVUS_DDS_PARTICIPANT_ID", "40", 1);
+  EXPECT_EQ(cdds::resolve_participant_id(std::nullopt, 0), 40);
+  EXPECT_EQ(cdds::resolve_participant_id(6, 0), 6);  // the caller wins
+  ::setenv("CORVUS_DDS_PARTICIPANT_ID", "4o", 1);
+  try {
+    cdds::resolve_participant_id(std::nullopt, 0);
+    ADD_FAILURE() << "no throw";
+  } catch (const cdds::DdsError& e) {
+    EXPECT_NE(std::string(e.what()).find("CORVUS_DDS_PARTICIPANT_ID='4o'"), std::string::npos)
+        << e.what();
+  }
+  ::unsetenv("CORVUS_DDS_PARTICIPANT_ID");
+  // RTPS well-known ports: the user unicast port 7400 + 250 d + 11 + 2 p must stay in 16 bits
+  // and inside the domain's 250 ports.
+  EXPECT_EQ(cdds::max_participant_id(0), 119);
+  EXPECT_EQ(cdds::max_participant_id(232), 62);  // 7411 + 58000 + 124 = 65535
+  EXPECT_EQ(cdds::resolve_participant_id(62, 232), 62);
+  EXPECT_THROW(cdds::resolve_participant_id(63, 232), cdds::DdsError);
+  EXPECT_THROW(cdds::resolve_participant_id(120, 0), cdds::DdsError);
+  EXPECT_THROW(cdds::resolve_participant_id(-1, 0), cdds::DdsError);
+}
+
+// A participant given id p announces the RTPS well-known ports of p: metatraffic unicast
+// PB + DG d + d1 + PG p = 7400 + 250 d + 10 + 2 p, user unicast 7400 + 250 d + 11 + 2 p.
+TEST(DdsParticipant, AGivenParticipantIdFixesTheAnnouncedPorts) {
+  std::mutex m;
+  std::condition_variable cv;
+  std::optional<cdds::DiscoveredParticipant> seen;
+  cdds::ParticipantOptions oa = options("id_watcher", kDomainParticipantId);
+  oa.on_participant = [&](const cdds::DiscoveredParticipant& d) {
+    if (d.name != "id_40" || d.event != cdds::DiscoveredParticipant::Event::discovered) return;
+    std::lock_guard lock(m);
+    seen = d;
+    cv.notify_all();
+  };
+  cdds::Participant a(oa);
+  cdds::ParticipantOptions ob = options("id_40", kDomainParticipantId);
+  ob.participant_id = 40;
+  cdds::Participant b(ob);
+  EXPECT_EQ(b.native().get_qos().wire_protocol().participant_id, 40);
+  {
+    std::unique_lock lock(m);
+    ASSERT_TRUE(cv.wait_for(lock, 5s, [&] { return seen.has_value(); }));
+  }
+  const std::uint32_t base = 7400 + 250 * kDomainParticipantId;
+  ASSERT_FALSE(seen->metatraffic_unicast.empty());
+  ASSERT_FALSE(seen->default_unicast.empty());
+  for (const cdds::LocatorInfo& l : seen->metatraffic_unicast)
+    EXPECT_EQ(l.port, base + 10 + 2 * 40) << l.text;
+  for (const cdds::LocatorInfo& l : seen->default_unicast)
+    EXPECT_EQ(l.port, base + 11 + 2 * 40) << l.text;
 }
 
 TEST(DdsParticipant, ConfinementCheckRefusesStockAndWideProfiles) {

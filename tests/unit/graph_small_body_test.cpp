@@ -23,9 +23,11 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <iterator>
 #include <limits>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -599,16 +601,21 @@ TEST(SmallBodyGraph, NavKilledAndRespawnedReinitialisesTheFilter) {
       export_topic(bag, "/sim/measurement", "header.step,position_m,velocity_m_s", dir);
   const Table configs = export_topic(bag, "/fsw/config", "header.step,safe_mode", dir);
   ASSERT_FALSE(estimates.rows.empty());
-  // The respawned nav: the first estimate after the gap in the estimate steps.
+  // The respawned nav: the first estimate after the gap in the estimate steps (the steps flown
+  // in safe mode have none). The kill lands some steps after the clock the killer saw, so the
+  // dead nav's last estimates may come after kill_step; the bag may hold them out of order.
   std::optional<std::size_t> rejoin;
-  std::int64_t last_before = -1;
-  for (std::size_t i = 0; i < estimates.rows.size(); ++i) {
-    const auto step = static_cast<std::int64_t>(estimates.at(i, "header.step"));
-    if (step <= kill_step + 1) {
-      last_before = std::max(last_before, step);
-    } else if (step > last_before + 1 && !rejoin) {
-      rejoin = i;
-    }
+  {
+    std::set<std::int64_t> steps;
+    for (std::size_t i = 0; i < estimates.rows.size(); ++i)
+      steps.insert(static_cast<std::int64_t>(estimates.at(i, "header.step")));
+    std::optional<std::int64_t> after_gap;
+    for (auto it = std::next(steps.begin()); it != steps.end() && !after_gap; ++it)
+      if (*it != *std::prev(it) + 1) after_gap = *it;
+    ASSERT_TRUE(after_gap.has_value()) << "no gap in the estimate steps: nav was never down";
+    ASSERT_GT(*after_gap, kill_step);
+    for (std::size_t i = 0; i < estimates.rows.size() && !rejoin; ++i)
+      if (estimates.at(i, "header.step") == *after_gap) rejoin = i;
   }
   ASSERT_TRUE(rejoin.has_value()) << "no estimate from a respawned nav";
   const auto rejoin_step = static_cast<std::int64_t>(estimates.at(*rejoin, "header.step"));

@@ -280,6 +280,36 @@ TEST(Supervisor, RespawnsWithDelayUpToTheRetryLimit) {
   EXPECT_LT(r.elapsed_s, 4.0);
 }
 
+// A respawn gets a participant id no node of the launch has had (Fast DDS 2.9 would otherwise
+// recreate the killed participant's shared-memory port under its peers' feet); the first run
+// takes the first free one, and a launch file's own choice is kept.
+TEST(Supervisor, ARespawnedNodeGetsAFreshParticipantId) {
+  TempDir dir;
+  SupervisorOptions options;
+  options.domain_id = 232;  // ids 32..62 fit its ports
+  options.environment = std::vector<std::string>{"PATH=/usr/bin:/bin"};
+  NodeSpec flaky = sh_node("flaky", "echo \"id=${CORVUS_DDS_PARTICIPANT_ID:-auto}\"; exit 3");
+  flaky.respawn = true;
+  flaky.respawn_delay_s = 0.05;
+  flaky.respawn_max_retries = 2;
+  NodeSpec chosen = sh_node("chosen", "echo \"id=$CORVUS_DDS_PARTICIPANT_ID\"; exit 3");
+  chosen.environment = {"CORVUS_DDS_PARTICIPANT_ID=7"};
+  chosen.respawn = true;
+  chosen.respawn_delay_s = 0.05;
+  chosen.respawn_max_retries = 1;
+  const RunResult r = supervise(dir, {flaky, chosen}, options);
+  std::vector<std::string> flaky_lines;
+  std::vector<std::string> chosen_lines;
+  for (const std::string& l : lines_of(r.out)) {
+    if (l.rfind("[flaky] ", 0) == 0) flaky_lines.push_back(l.substr(8));
+    if (l.rfind("[chosen] ", 0) == 0) chosen_lines.push_back(l.substr(9));
+  }
+  // The respawns count up from 32, the end of the profile's initial-peer range of ids; the node
+  // with its own id takes none of them.
+  EXPECT_EQ(flaky_lines, (std::vector<std::string>{"id=auto", "id=32", "id=33"}));
+  EXPECT_EQ(chosen_lines, (std::vector<std::string>{"id=7", "id=7"}));
+}
+
 TEST(Supervisor, ANodeThatRecoversAfterARespawnIsNotAFailure) {
   TempDir dir;
   // First run: killed by SIGKILL (a crash); second run: finishes.
