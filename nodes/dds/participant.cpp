@@ -40,25 +40,40 @@ std::string_view embedded_profile_text() {
   return *text;
 }
 
-int resolve_domain_id(std::optional<int> explicit_id) {
+namespace {
+
+// An id from the caller, else from environment variable `variable`, else nullopt; DdsError
+// naming the value if the variable is not an integer or the id is outside 0..max.
+std::optional<int> resolve_bounded_id(std::optional<int> explicit_id, const char* variable,
+                                      const std::string& what, int max,
+                                      const std::string& range_note) {
   int id = 0;
-  std::string origin = "domain id";
+  std::string origin = what;
   if (explicit_id) {
     id = *explicit_id;
-  } else if (const char* env = std::getenv("CORVUS_DOMAIN_ID"); env != nullptr) {
-    origin = "CORVUS_DOMAIN_ID";
+  } else if (const char* env = std::getenv(variable); env != nullptr) {
+    origin = variable;
     const std::string_view text(env);
     const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), id);
     if (ec != std::errc() || end != text.data() + text.size() || text.empty()) {
-      throw DdsError("CORVUS_DOMAIN_ID='" + std::string(text) +
-                     "': expected an integer domain id in 0.." + std::to_string(kMaxDomainId));
+      throw DdsError(origin + "='" + std::string(text) + "': expected an integer " + what +
+                     " in 0.." + std::to_string(max));
     }
+  } else {
+    return std::nullopt;
   }
-  if (id < 0 || id > kMaxDomainId) {
-    throw DdsError(origin + " " + std::to_string(id) + ": expected a domain id in 0.." +
-                   std::to_string(kMaxDomainId));
+  if (id < 0 || id > max) {
+    throw DdsError(origin + " " + std::to_string(id) + ": expected a " + what + " in 0.." +
+                   std::to_string(max) + range_note);
   }
   return id;
+}
+
+}  // namespace
+
+int resolve_domain_id(std::optional<int> explicit_id) {
+  return resolve_bounded_id(explicit_id, "CORVUS_DOMAIN_ID", "domain id", kMaxDomainId, "")
+      .value_or(0);
 }
 
 int max_participant_id(int domain_id) {
@@ -66,28 +81,9 @@ int max_participant_id(int domain_id) {
 }
 
 std::optional<int> resolve_participant_id(std::optional<int> explicit_id, int domain_id) {
-  int id = 0;
-  std::string origin = "participant id";
-  if (explicit_id) {
-    id = *explicit_id;
-  } else if (const char* env = std::getenv("CORVUS_DDS_PARTICIPANT_ID"); env != nullptr) {
-    origin = "CORVUS_DDS_PARTICIPANT_ID";
-    const std::string_view text(env);
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), id);
-    if (ec != std::errc() || end != text.data() + text.size() || text.empty()) {
-      throw DdsError("CORVUS_DDS_PARTICIPANT_ID='" + std::string(text) +
-                     "': expected an integer participant id in 0.." +
-                     std::to_string(max_participant_id(domain_id)));
-    }
-  } else {
-    return std::nullopt;
-  }
-  if (id < 0 || id > max_participant_id(domain_id)) {
-    throw DdsError(origin + " " + std::to_string(id) + ": expected a participant id in 0.." +
-                   std::to_string(max_participant_id(domain_id)) + " on domain " +
-                   std::to_string(domain_id));
-  }
-  return id;
+  return resolve_bounded_id(explicit_id, "CORVUS_DDS_PARTICIPANT_ID", "participant id",
+                            max_participant_id(domain_id),
+                            " on domain " + std::to_string(domain_id));
 }
 
 // ---- confinement -------------------------------------------------------------------------------

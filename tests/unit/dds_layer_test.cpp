@@ -383,28 +383,44 @@ TEST(DdsParticipant, ParticipantIdComesFromTheCallerOrTheEnvironment) {
   EXPECT_THROW(cdds::resolve_participant_id(-1, 0), cdds::DdsError);
 }
 
+// What discovery first tells a participant about another one, by name.
+class DiscoveryOf {
+ public:
+  explicit DiscoveryOf(std::string name) : name_(std::move(name)) {}
+  void attach(cdds::ParticipantOptions& watcher) {
+    watcher.on_participant = [this](const cdds::DiscoveredParticipant& d) {
+      if (d.name != name_ || d.event != cdds::DiscoveredParticipant::Event::discovered) return;
+      std::lock_guard lock(mutex_);
+      if (!seen_) seen_ = d;
+      cv_.notify_all();
+    };
+  }
+  std::optional<cdds::DiscoveredParticipant> wait(std::chrono::seconds timeout) {
+    std::unique_lock lock(mutex_);
+    cv_.wait_for(lock, timeout, [&] { return seen_.has_value(); });
+    return seen_;
+  }
+
+ private:
+  std::string name_;
+  std::mutex mutex_;
+  std::condition_variable cv_;
+  std::optional<cdds::DiscoveredParticipant> seen_;
+};
+
 // A participant given id p announces the RTPS well-known ports of p: metatraffic unicast
 // PB + DG d + d1 + PG p = 7400 + 250 d + 10 + 2 p, user unicast 7400 + 250 d + 11 + 2 p.
 TEST(DdsParticipant, AGivenParticipantIdFixesTheAnnouncedPorts) {
-  std::mutex m;
-  std::condition_variable cv;
-  std::optional<cdds::DiscoveredParticipant> seen;
+  DiscoveryOf discovery("id_40");
   cdds::ParticipantOptions oa = options("id_watcher", kDomainParticipantId);
-  oa.on_participant = [&](const cdds::DiscoveredParticipant& d) {
-    if (d.name != "id_40" || d.event != cdds::DiscoveredParticipant::Event::discovered) return;
-    std::lock_guard lock(m);
-    seen = d;
-    cv.notify_all();
-  };
+  discovery.attach(oa);
   cdds::Participant a(oa);
   cdds::ParticipantOptions ob = options("id_40", kDomainParticipantId);
   ob.participant_id = 40;
   cdds::Participant b(ob);
   EXPECT_EQ(b.native().get_qos().wire_protocol().participant_id, 40);
-  {
-    std::unique_lock lock(m);
-    ASSERT_TRUE(cv.wait_for(lock, 5s, [&] { return seen.has_value(); }));
-  }
+  const std::optional<cdds::DiscoveredParticipant> seen = discovery.wait(5s);
+  ASSERT_TRUE(seen.has_value());
   const std::uint32_t base = 7400 + 250 * kDomainParticipantId;
   ASSERT_FALSE(seen->metatraffic_unicast.empty());
   ASSERT_FALSE(seen->default_unicast.empty());
@@ -630,16 +646,9 @@ SocketAddresses own_sockets() {
 }
 
 TEST(DdsLayer, ParticipantsUseLoopbackAndSharedMemoryOnly) {
-  std::mutex m;
-  std::condition_variable cv;
-  std::optional<cdds::DiscoveredParticipant> seen;
+  DiscoveryOf discovery("confined_b");
   cdds::ParticipantOptions oa = options("confined_a", kDomainConfinement);
-  oa.on_participant = [&](const cdds::DiscoveredParticipant& d) {
-    if (d.name != "confined_b" || d.event != cdds::DiscoveredParticipant::Event::discovered) return;
-    std::lock_guard lock(m);
-    seen = d;
-    cv.notify_all();
-  };
+  discovery.attach(oa);
   cdds::Participant a(oa);
   cdds::Participant b(options("confined_b", kDomainConfinement));
 
@@ -669,10 +678,8 @@ TEST(DdsLayer, ParticipantsUseLoopbackAndSharedMemoryOnly) {
   }
 
   // 2. What the other participant announces after creation (the locators Fast DDS computed).
-  {
-    std::unique_lock lock(m);
-    ASSERT_TRUE(cv.wait_for(lock, 5s, [&] { return seen.has_value(); }));
-  }
+  const std::optional<cdds::DiscoveredParticipant> seen = discovery.wait(5s);
+  ASSERT_TRUE(seen.has_value());
   EXPECT_TRUE(seen->metatraffic_multicast.empty());
   EXPECT_TRUE(seen->default_multicast.empty());
   ASSERT_FALSE(seen->metatraffic_unicast.empty());
