@@ -2,8 +2,6 @@
 // a vector `episodes` whose elements carry `failed`).
 #pragma once
 
-#include <cstddef>
-
 namespace corvus::test {
 
 /// Mean of field(episode) over the result's episodes.

@@ -61,26 +61,26 @@ TEST(ImagingFsm, CountersFollowEqs2And3) {
   EXPECT_DOUBLE_EQ(fsm.time_since_image_b_s(), 180.0);
 }
 
+// The schedule eq. 4 prescribes over n in-view steps: its preferred image, or charge ('x').
+std::string fsm_schedule(int n, executive::ImagingRequirements req) {
+  ImagingFsm fsm(req);
+  fsm.reset(1e6, 1e6);
+  std::string schedule;
+  for (int k = 0; k < n; ++k) {
+    const auto p = fsm.preferred();
+    const ImagingMode mode = p.contains(ImagingMode::image_a)   ? ImagingMode::image_a
+                             : p.contains(ImagingMode::image_b) ? ImagingMode::image_b
+                                                                : ImagingMode::charge;
+    schedule += mode == ImagingMode::image_a ? 'A' : mode == ImagingMode::image_b ? 'B' : 'x';
+    fsm.advance(mode, true, step_s);
+  }
+  return schedule;
+}
+
 // A pass of 10 steps where the agent always follows the FSM with T_A = 2 steps, T_B = 3 steps:
 // worked by hand from eqs 2-4, the preferred sequence is A B A x A B A x A B (x = charge/dump).
 TEST(ImagingFsm, FollowingThePreferenceGivesTheHandWorkedPattern) {
-  ImagingFsm fsm({360.0, 540.0});
-  fsm.reset(360.0, 540.0);
-  const char expected[] = "ABAxABAxAB";
-  for (int k = 0; k < 10; ++k) {
-    const auto p = fsm.preferred();
-    char got = 'x';
-    ImagingMode mode = ImagingMode::charge;
-    if (p.contains(ImagingMode::image_a)) {
-      got = 'A';
-      mode = ImagingMode::image_a;
-    } else if (p.contains(ImagingMode::image_b)) {
-      got = 'B';
-      mode = ImagingMode::image_b;
-    }
-    EXPECT_EQ(got, expected[k]) << "step " << k;
-    fsm.advance(mode, true, step_s);
-  }
+  EXPECT_EQ(fsm_schedule(10, {360.0, 540.0}), "ABAxABAxAB");
 }
 
 // What eqs 5-6 reward over one pass of N in-view steps with perfect pointing: f = 1 for an image
@@ -115,22 +115,6 @@ PassScore score_pass(const std::string& schedule, executive::ImagingRequirements
     fsm.advance(mode, true, step_s);
   }
   return s;
-}
-
-// The schedule eq. 4 prescribes over n in-view steps: its preferred image, or charge ('x').
-std::string fsm_schedule(int n, executive::ImagingRequirements req) {
-  ImagingFsm fsm(req);
-  fsm.reset(1e6, 1e6);
-  std::string schedule;
-  for (int k = 0; k < n; ++k) {
-    const auto p = fsm.preferred();
-    const ImagingMode mode = p.contains(ImagingMode::image_a)   ? ImagingMode::image_a
-                             : p.contains(ImagingMode::image_b) ? ImagingMode::image_b
-                                                                : ImagingMode::charge;
-    schedule += mode == ImagingMode::image_a ? 'A' : mode == ImagingMode::image_b ? 'B' : 'x';
-    fsm.advance(mode, true, step_s);
-  }
-  return schedule;
 }
 
 // Exhaustive search over all 3^n schedules of A, B and charge.
