@@ -10,6 +10,10 @@ foreach(src IN LISTS CORVUS_UNIT_TESTS)
   if(name MATCHES "^(dds|graph|topic|bag|launch)_")
     target_link_libraries(${name} PRIVATE corvus_dds)
   endif()
+  # Tests of how the node graph starts and steps (graph_*) use the nodes' shared runtime.
+  if(name MATCHES "^graph_")
+    target_link_libraries(${name} PRIVATE corvus_graph)
+  endif()
   # Tests of the inspection and recording tools (corvus topic, corvus bag; graph_tools_ runs them
   # against the node graph).
   if(name MATCHES "^(topic|bag|graph_tools)_")

@@ -61,6 +61,8 @@ int run_executive(const launch::NodeArguments& args, graph::NodeLog& log) {
   // rogue writer must not evict the shield's command before it is taken.
   dds::Reader command_r(participant, dds::topics::shield_command,
                         graph::waking<msg::Command>(wake, graph::deep_history_qos()));
+  if (!graph::wait_for_upstream(log, clock_r, science_r, command_r))
+    return dds::shutdown_requested() ? 0 : 1;
   heartbeat.set_state(msg::NODE_RUNNING);
 
   graph::StepGate gate;

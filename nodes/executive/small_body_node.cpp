@@ -59,6 +59,8 @@ int run_small_body_executive(const launch::NodeArguments& args, NodeLog& log) {
                          waking<msg::Estimate>(wake, deep_history_qos()));
   dds::Reader command_r(participant, dds::topics::shield_command,
                         waking<msg::Command>(wake, deep_history_qos()));
+  if (!wait_for_upstream(log, clock_r, science_r, measurement_r, estimate_r, command_r))
+    return dds::shutdown_requested() ? 0 : 1;
   heartbeat.set_state(msg::NODE_RUNNING);
 
   StepGate gate;

@@ -4,6 +4,7 @@
 
 #include <chrono>
 #include <string>
+#include <vector>
 
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/shutdown.hpp"
@@ -94,5 +95,23 @@ bool wait_for_writers(R& reader, int count, NodeLog& log) {
   }
   return true;
 }
+
+/// Waits until every reader of `readers` has matched a writer on its own side. Discovery is
+/// asymmetric: a writer that has matched a reader sends to it, but the reader drops the samples of
+/// a writer it has not matched yet, and the reliability protocol resends them only after the
+/// writer's next heartbeat (50 ms, nodes/dds/qos.cpp). A node announces NODE_RUNNING only after
+/// this, so that the sim, which waits for every peer to run (wait_for_peers), never publishes
+/// step 0 into a reader still blind to its writer.
+template <class... R>
+bool wait_for_upstream(NodeLog& log, R&... readers) {
+  return (wait_for_writers(readers, 1, log) && ...);
+}
+
+/// Waits (bounded by `timeout`) until the heartbeat of every node of `peers` (the sim's `peers`
+/// parameter, set by `corvus launch` to the launch's other nodes) reports
+/// NODE_RUNNING. False on shutdown, or after logging one line that names the nodes not running.
+/// Without peers (a sim started by hand) it can only let discovery settle for 100 ms.
+bool wait_for_peers(dds::Participant& participant, const std::vector<std::string>& peers,
+                    NodeLog& log, std::chrono::nanoseconds timeout = kMatchTimeout);
 
 }  // namespace corvus::graph

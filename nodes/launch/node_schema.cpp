@@ -73,6 +73,10 @@ std::vector<NodeKind> build_table() {
            .help = "mission summary JSON written at the end (set by --summary)"},
           scenario_set_param(),
           observers_param(),
+          {.name = "peers",
+           .type = T::kNodeNames,
+           .help = "nodes whose heartbeat must report running before step 0, name,name,... "
+                   "(set by corvus launch to the launch's other nodes)"},
           {.name = "clock_hz",
            .type = T::kPositive,
            .default_value = "10",
@@ -241,6 +245,13 @@ ParameterSet::Value read_value(const Section& s, const ParamSpec& p,
     case ParamType::kCommand: {
       std::vector<std::string> v = s.strings(key);
       if (v.empty() || v.front().empty()) s.fail(key, "expected a program and its arguments");
+      return v;
+    }
+    case ParamType::kNodeNames: {
+      std::string v = s.string(key);
+      for (const std::string& name : split_node_names(v)) {
+        if (name.empty()) s.fail(key, "expected node names separated by commas, got '" + v + "'");
+      }
       return v;
     }
   }
@@ -496,6 +507,18 @@ std::string ground_station_names() {
   std::string out;
   for (const auto& station : sim::small_body::dsn_stations) out += station_key(station.name) + ", ";
   return out + "all";
+}
+
+std::vector<std::string> split_node_names(std::string_view text) {
+  std::vector<std::string> names;
+  std::size_t begin = 0;
+  while (true) {
+    const std::size_t comma = text.find(',', begin);
+    names.emplace_back(
+        text.substr(begin, comma == std::string_view::npos ? text.npos : comma - begin));
+    if (comma == std::string_view::npos) return names;
+    begin = comma + 1;
+  }
 }
 
 }  // namespace corvus::launch

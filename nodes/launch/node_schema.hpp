@@ -33,6 +33,7 @@ enum class ParamType {
   kAssignments,  ///< list of "key.path=value" strings
   kOutages,      ///< list of {station: string, start_s: number >= 0, duration_s: number > 0}
   kCommand,      ///< non-empty list of strings (a `process` node's command line)
+  kNodeNames,    ///< "name,name,...": node names separated by commas, none empty
 };
 
 struct ParamSpec {
@@ -136,5 +137,8 @@ inline constexpr int kMaxDomainId = 232;
 bool is_ground_station(std::string_view name);
 /// "canberra, goldstone, madrid, all", for error messages.
 std::string ground_station_names();
+
+/// The names of a kNodeNames value ("executive,shield" -> {executive, shield}).
+std::vector<std::string> split_node_names(std::string_view text);
 
 }  // namespace corvus::launch

@@ -48,6 +48,8 @@ int run_nav(const launch::NodeArguments& args, graph::NodeLog& log) {
   dds::Reader sci_r(participant, dds::topics::sim_science, graph::waking<msg::Science>(wake));
   dds::Reader truth_r(participant, dds::topics::sim_truth,
                       graph::waking<msg::Truth>(wake, graph::reliable_truth_qos()));
+  if (!graph::wait_for_upstream(log, clock_r, meas_r, res_r, sci_r, truth_r))
+    return dds::shutdown_requested() ? 0 : 1;
   heartbeat.set_state(msg::NODE_RUNNING, "truth pass-through");
 
   graph::StepGate gate;

@@ -62,6 +62,7 @@ int run_small_body_nav(const launch::NodeArguments& args, NodeLog& log) {
                      waking<msg::Measurement>(wake, deep_history_qos()));
   dds::Reader truth_r(participant, dds::topics::sim_truth,
                       waking<msg::Truth>(wake, reliable_truth_qos()));
+  if (!wait_for_upstream(log, clock_r, meas_r, truth_r)) return dds::shutdown_requested() ? 0 : 1;
   heartbeat.set_state(msg::NODE_RUNNING, mode);
 
   StepGate gate;

@@ -62,6 +62,7 @@ int run_policy(const launch::NodeArguments& args, graph::NodeLog& log) {
   dds::Reader clock_r(participant, dds::topics::sim_clock, graph::waking<msg::Clock>(wake));
   dds::Reader estimate_r(participant, dds::topics::nav_estimate,
                          graph::waking<msg::Estimate>(wake));
+  if (!graph::wait_for_upstream(log, clock_r, estimate_r)) return dds::shutdown_requested() ? 0 : 1;
   heartbeat.set_state(msg::NODE_RUNNING, policy_name);
 
   graph::StepGate gate;

@@ -66,6 +66,8 @@ int run_small_body_policy(const launch::NodeArguments& args, NodeLog& log) {
                           waking<msg::Resources>(wake, deep_history_qos()));
   dds::Reader schedule_r(participant, dds::topics::ground_schedule,
                          waking<msg::Schedule>(wake, deep_history_qos()));
+  if (!wait_for_upstream(log, clock_r, estimate_r, science_r, resources_r, schedule_r))
+    return dds::shutdown_requested() ? 0 : 1;
   heartbeat.set_state(msg::NODE_RUNNING, policy_name);
 
   StepGate gate;

@@ -61,6 +61,8 @@ int run_shield(const launch::NodeArguments& args, graph::NodeLog& log) {
                           graph::waking<msg::Resources>(wake));
   dds::Reader estimate_r(participant, dds::topics::nav_estimate,
                          graph::waking<msg::Estimate>(wake));
+  if (!graph::wait_for_upstream(log, clock_r, request_r, resources_r, estimate_r))
+    return dds::shutdown_requested() ? 0 : 1;
   heartbeat.set_state(msg::NODE_RUNNING);
 
   graph::StepGate gate;

@@ -65,6 +65,8 @@ int run_small_body_shield(const launch::NodeArguments& args, NodeLog& log) {
                         waking<msg::Science>(wake, deep_history_qos()));
   dds::Reader estimate_r(participant, dds::topics::nav_estimate,
                          waking<msg::Estimate>(wake, deep_history_qos()));
+  if (!wait_for_upstream(log, clock_r, request_r, resources_r, science_r, estimate_r))
+    return dds::shutdown_requested() ? 0 : 1;
   heartbeat.set_state(msg::NODE_RUNNING);
 
   StepGate gate;

@@ -50,6 +50,8 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
   const std::uint64_t seed = p.unsigned_integer("seed");
   const auto config_deadline = graph::seconds(p.number("config_deadline_s"));
   const std::string summary = p.has("summary") ? p.text("summary") : std::string();
+  const std::vector<std::string> peers =
+      p.has("peers") ? launch::split_node_names(p.text("peers")) : std::vector<std::string>{};
   const sim::EarthImagingScenario scenario = graph::load_scenario(p);
   const shield::Shield rules = shield::Shield::embedded("earth_imaging");
   const executive::EarthImagingExecutive safe_executive(
@@ -97,7 +99,8 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
       !graph::wait_for_readers(truth_w, 1 + observers, log))
     return dds::shutdown_requested() ? 0 : 1;
   if (!graph::wait_for_writers(config_r, 1, log)) return dds::shutdown_requested() ? 0 : 1;
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // let discovery settle
+  // Every peer's readers have matched their writers (wait_for_upstream): step 0 reaches them all.
+  if (!graph::wait_for_peers(participant, peers, log)) return dds::shutdown_requested() ? 0 : 1;
   heartbeat.set_state(msg::NODE_RUNNING);
   log.info("graph matched; flying seed " + std::to_string(seed));
 

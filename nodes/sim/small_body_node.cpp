@@ -53,6 +53,8 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
   const std::uint64_t seed = p.unsigned_integer("seed");
   const auto config_deadline = seconds(p.number("config_deadline_s"));
   const std::string summary = p.has("summary") ? p.text("summary") : std::string();
+  const std::vector<std::string> peers =
+      p.has("peers") ? launch::split_node_names(p.text("peers")) : std::vector<std::string>{};
   const policy::SmallBodySetup setup = load_small_body_setup(p);
   const sim::SmallBodyScenario& scenario = setup.scenario;
   const int actions = small_body_action_count(setup);
@@ -117,7 +119,8 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
     log.error("no /ground/schedule within " + std::to_string(kMatchTimeout.count()) + " s");
     return dds::shutdown_requested() ? 0 : 1;
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // let discovery settle
+  // Every peer's readers have matched their writers (wait_for_upstream): step 0 reaches them all.
+  if (!wait_for_peers(participant, peers, log)) return dds::shutdown_requested() ? 0 : 1;
   heartbeat.set_state(msg::NODE_RUNNING);
   log.info("graph matched; flying seed " + std::to_string(seed));
 

@@ -143,9 +143,10 @@ TEST(GraphParity, LaunchWideScenarioOverrideReachesEveryNode) {
   expect_parity(graph, run_in_process({"site=lunar"}));
 }
 
-// Paced (hardware-in-the-loop style) at 3600 x wall clock: 0.05 s a decision step. The graph
-// answers in about a millisecond, so no configuration is late and the trajectory is the lockstep
-// one; the summary says how the schedule went.
+// Paced (hardware-in-the-loop style) at 3600 x wall clock: 0.05 s a decision step, and the
+// executive's command deadline half of it. The graph answers in about a millisecond, so no
+// configuration is late and the trajectory is the lockstep one; the summary says how the schedule
+// went.
 TEST(GraphParity, PacedGraphKeepsItsScheduleAndMatchesInProcessRun) {
   TempDir dir("corvus_graph_");
   const fs::path summary = dir.path / "summary.json";
@@ -161,9 +162,12 @@ TEST(GraphParity, PacedGraphKeepsItsScheduleAndMatchesInProcessRun) {
   EXPECT_EQ(g["steps"], 90);
   EXPECT_EQ(g["configs_late"], 0) << output;
   EXPECT_EQ(g["configs_missing"], 0) << output;
+  // Step 0 too: every node had matched its writers before the sim started (graph_start_test).
+  EXPECT_EQ(g["safe_mode_steps"], 0) << output;
   // 90 steps of 180 s at 3600 x: 4.5 s of wall clock (the schedule, not the graph's speed).
   EXPECT_NEAR(g["wall_s"].get<double>(), 90 * 180.0 / 3600.0, 0.2);
   EXPECT_EQ(g["step_latency_ms"]["count"], 90);
+  SCOPED_TRACE(output);
   expect_parity(graph, run_in_process());
   std::printf("paced x3600: wall %.3f s, step latency p50 %.3f ms, clock lateness p99 %.3f ms\n",
               g["wall_s"].get<double>(), g["step_latency_ms"]["p50"].get<double>(),

@@ -593,12 +593,27 @@ TEST_F(LaunchFileTest, ResolvesEveryNodeIntoItsCommandLine) {
   EXPECT_EQ(sim.name, "sim");
   EXPECT_TRUE(sim.shutdown_on_exit);
   EXPECT_FALSE(sim.respawn);
-  EXPECT_EQ(sim.argv,
-            (std::vector<std::string>{
-                dir_.str("bin/corvus-sim"), "--name", "sim", "--domain-id", "17", "--param",
-                "scenario=earth_imaging", "--param", "seed=7", "--param", "mode=lockstep",
-                "--param", "config_deadline_s=5", "--param", "set=spacecraft.mass_kg=300",
-                "--param", "set=site=indian_ocean", "--param", "observers=0"}));
+  EXPECT_EQ(sim.argv, (std::vector<std::string>{dir_.str("bin/corvus-sim"),
+                                                "--name",
+                                                "sim",
+                                                "--domain-id",
+                                                "17",
+                                                "--param",
+                                                "scenario=earth_imaging",
+                                                "--param",
+                                                "seed=7",
+                                                "--param",
+                                                "mode=lockstep",
+                                                "--param",
+                                                "config_deadline_s=5",
+                                                "--param",
+                                                "set=spacecraft.mass_kg=300",
+                                                "--param",
+                                                "set=site=indian_ocean",
+                                                "--param",
+                                                "observers=0",
+                                                "--param",
+                                                "peers=policy,ground"}));
   const NodeSpec& policy = d.nodes[1];
   EXPECT_TRUE(policy.respawn);
   EXPECT_EQ(policy.respawn_delay_s, 1.5);
@@ -716,6 +731,30 @@ TEST_F(LaunchFileTest, SetOverridesTheFile) {
             "earth_imaging, small_body, low_thrust");
 }
 
+// The sim starts step 0 once its peers report running: by default every other corvus node of the
+// launch (a `process` node has no heartbeat); a launch file may name fewer.
+TEST_F(LaunchFileTest, TheSimWaitsForEveryOtherCorvusNodeUnlessTheFileNamesItsPeers) {
+  const std::string head = "launch: peers\nparameters: {scenario: earth_imaging}\nnodes:\n";
+  const std::string others =
+      "  nav: {node: nav}\n  shield: {node: shield}\n"
+      "  rogue: {node: process, parameters: {command: [sh, -c, 'exit 0']}}\n";
+  const auto sim_params = [&](const std::string& sim) {
+    const LaunchDescription d =
+        load_launch_description(write_launch(head + sim + others), options());
+    return params_of(d.nodes.at(0));
+  };
+  EXPECT_EQ(sim_params("  sim: {node: sim, parameters: {seed: 1}}\n").back(), "peers=nav,shield");
+  EXPECT_EQ(sim_params("  sim: {node: sim, parameters: {seed: 1, peers: shield}}\n").back(),
+            "peers=shield");
+  const std::vector<std::string> alone =
+      params_of(load_launch_description(
+                    write_launch(head + "  sim: {node: sim, parameters: {seed: 1}}\n"), options())
+                    .nodes.at(0));
+  EXPECT_EQ(std::count_if(alone.begin(), alone.end(),
+                          [](const std::string& p) { return p.starts_with("peers="); }),
+            0);
+}
+
 TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
   const std::string f = dir_.str("launch/bad.yaml") + ": ";
   const std::string head = "launch: bad\nparameters: {scenario: earth_imaging}\nnodes:\n";
@@ -746,10 +785,15 @@ TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
        "nodes.sim.parameters.set: element 0: expected key.path=value, got 'nonsense'"},
       {"  sim: {node: sim, parameters: {sed: 1}}\n",
        "nodes.sim.parameters.sed: unknown parameter of a sim node (it takes: scenario, seed, mode, "
-       "rate, config_deadline_s, summary, set, observers, clock_hz)"},
+       "rate, config_deadline_s, summary, set, observers, peers, clock_hz)"},
       {"  sim: {node: sim, parameters: {seed: 1, set: [spacecraft.mass=1]}}\n",
        "nodes.sim.parameters.set: --set spacecraft.mass=1: unknown key 'spacecraft.mass' in "
        "earth_imaging.yaml"},
+      {"  sim: {node: sim, parameters: {seed: 1, peers: 'nav,,shield'}}\n",
+       "nodes.sim.parameters.peers: expected node names separated by commas, got 'nav,,shield'"},
+      {"  sim: {node: sim, parameters: {seed: 1, peers: navv}}\n  nav: {node: nav}\n"
+       "  rogue: {node: process, parameters: {command: [sh, -c, 'exit 0']}}\n",
+       "nodes.sim.parameters.peers: 'navv' is not a corvus node of this launch (nav)"},
       {"  sim: {node: sim, parameters: {seed: 1}, respawnn: true}\n",
        "nodes.sim.respawnn: unknown key"},
       {"  sim: {node: sim, parameters: {seed: 1}, on_exit: stop}\n",
@@ -941,7 +985,7 @@ TEST_F(LaunchFileTest, NodesParseWhatTheLauncherPasses) {
             "corvus-sim --param: rate: allowed only with mode: paced");
   EXPECT_EQ(error_of("sim", with({"--param", "sed=1"})),
             "corvus-sim --param sed: unknown parameter of a sim node (it takes: scenario, seed, "
-            "mode, rate, config_deadline_s, summary, set, observers, clock_hz)");
+            "mode, rate, config_deadline_s, summary, set, observers, peers, clock_hz)");
   EXPECT_EQ(error_of("sim", with({"--param", "seed=1", "--param", "seed=2"})),
             "corvus-sim --param seed: given twice");
   EXPECT_EQ(error_of("sim", with({"--domain-id", "999"})),
