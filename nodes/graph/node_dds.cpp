@@ -6,22 +6,24 @@
 #include <vector>
 
 #include "corvus/msg/health.h"
-#include "nodes/dds/heartbeat.hpp"
 
 namespace corvus::graph {
 
-bool wait_for_peers(dds::Participant& participant, const std::vector<std::string>& peers,
-                    NodeLog& log, std::chrono::nanoseconds timeout) {
-  if (peers.empty()) {
+PeerStart::PeerStart(dds::Participant& participant, std::vector<std::string> peers)
+    : peers_(std::move(peers)) {
+  if (!peers_.empty()) monitor_.emplace(participant);
+}
+
+bool PeerStart::wait(NodeLog& log, std::chrono::nanoseconds timeout) const {
+  if (!monitor_) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
     return !dds::shutdown_requested();
   }
-  const dds::HeartbeatMonitor monitor(participant);
   const auto until = std::chrono::steady_clock::now() + timeout;
-  std::vector<std::string> waiting = peers;
+  std::vector<std::string> waiting = peers_;
   while (true) {
     std::erase_if(waiting, [&](const std::string& name) {
-      const std::optional<dds::NodeHealth> h = monitor.node(name);
+      const std::optional<dds::NodeHealth> h = monitor_->node(name);
       return h && h->alive && h->state == msg::NODE_RUNNING;
     });
     if (waiting.empty()) return true;

@@ -3,9 +3,11 @@
 #pragma once
 
 #include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "nodes/dds/heartbeat.hpp"
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/shutdown.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
@@ -107,11 +109,20 @@ bool wait_for_upstream(NodeLog& log, R&... readers) {
   return (wait_for_writers(readers, 1, log) && ...);
 }
 
-/// Waits (bounded by `timeout`) until the heartbeat of every node of `peers` (the sim's `peers`
-/// parameter, set by `corvus launch` to the launch's other nodes) reports
-/// NODE_RUNNING. False on shutdown, or after logging one line that names the nodes not running.
-/// Without peers (a sim started by hand) it can only let discovery settle for 100 ms.
-bool wait_for_peers(dds::Participant& participant, const std::vector<std::string>& peers,
-                    NodeLog& log, std::chrono::nanoseconds timeout = kMatchTimeout);
+/// The sim's wait for its peers (the `peers` parameter, set by `corvus launch` to the launch's
+/// other corvus nodes): their heartbeats are followed from construction, so a peer that reported
+/// NODE_RUNNING before the wait is known at once, not on its next periodic heartbeat.
+class PeerStart {
+ public:
+  PeerStart(dds::Participant& participant, std::vector<std::string> peers);
+  /// Waits (bounded by `timeout`) until the heartbeat of every peer reports NODE_RUNNING. False
+  /// on shutdown, or after logging one line that names the peers not running. Without peers (a
+  /// sim started by hand) it can only let discovery settle for 100 ms.
+  bool wait(NodeLog& log, std::chrono::nanoseconds timeout = kMatchTimeout) const;
+
+ private:
+  std::vector<std::string> peers_;
+  std::optional<dds::HeartbeatMonitor> monitor_;  // none without peers
+};
 
 }  // namespace corvus::graph

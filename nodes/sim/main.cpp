@@ -61,6 +61,7 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
 
   dds::install_shutdown_handlers();
   dds::Participant participant(graph::participant_options(args));
+  const graph::PeerStart peer_start(participant, peers);
   dds::HeartbeatPublisher heartbeat(participant);
   heartbeat.set_state(msg::NODE_STARTING, "waiting for the graph");
 
@@ -100,7 +101,7 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
     return dds::shutdown_requested() ? 0 : 1;
   if (!graph::wait_for_writers(config_r, 1, log)) return dds::shutdown_requested() ? 0 : 1;
   // Every peer's readers have matched their writers (wait_for_upstream): step 0 reaches them all.
-  if (!graph::wait_for_peers(participant, peers, log)) return dds::shutdown_requested() ? 0 : 1;
+  if (!peer_start.wait(log)) return dds::shutdown_requested() ? 0 : 1;
   heartbeat.set_state(msg::NODE_RUNNING);
   log.info("graph matched; flying seed " + std::to_string(seed));
 

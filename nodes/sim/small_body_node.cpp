@@ -65,6 +65,7 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
 
   dds::install_shutdown_handlers();
   dds::Participant participant(participant_options(args));
+  const PeerStart peer_start(participant, peers);
   dds::HeartbeatPublisher heartbeat(participant);
   heartbeat.set_state(msg::NODE_STARTING, "waiting for the graph");
   dds::Writer clock_w(participant, dds::topics::sim_clock);
@@ -120,7 +121,7 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
     return dds::shutdown_requested() ? 0 : 1;
   }
   // Every peer's readers have matched their writers (wait_for_upstream): step 0 reaches them all.
-  if (!wait_for_peers(participant, peers, log)) return dds::shutdown_requested() ? 0 : 1;
+  if (!peer_start.wait(log)) return dds::shutdown_requested() ? 0 : 1;
   heartbeat.set_state(msg::NODE_RUNNING);
   log.info("graph matched; flying seed " + std::to_string(seed));
 

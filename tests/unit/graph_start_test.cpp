@@ -45,12 +45,11 @@ struct Wait {
   bool ready = false;
   std::string log;
 };
-Wait wait_for(cdds::Participant& sim, const std::vector<std::string>& peers,
-              std::chrono::milliseconds timeout) {
+Wait wait_for(const graph::PeerStart& peers, std::chrono::milliseconds timeout) {
   graph::NodeLog log("corvus-sim", "sim");
   testing::internal::CaptureStderr();
   Wait w;
-  w.ready = graph::wait_for_peers(sim, peers, log, timeout);
+  w.ready = peers.wait(log, timeout);
   w.log = testing::internal::GetCapturedStderr();
   return w;
 }
@@ -61,12 +60,13 @@ TEST(GraphStart, TheSimWaitsUntilEveryPeerHasMatchedItsWriters) {
   po.name = "sim";
   po.domain_id = kStartDomain;
   cdds::Participant sim(po);
+  const graph::PeerStart peers(sim, {"executive", "ground"});
   // The ground reports running at once; the executive waits for a reader of /fsw/config, then for
   // the writers of what it reads (/sim/clock, /sim/science, /shield/command).
   ctest::ChildProcess ground = start_node("ground", "ground", dir.path / "ground.log");
   ctest::ChildProcess executive = start_node("executive", "executive", dir.path / "executive.log");
 
-  const Wait no_sim = wait_for(sim, {"executive", "ground"}, 3s);
+  const Wait no_sim = wait_for(peers, 3s);
   EXPECT_FALSE(no_sim.ready);
   EXPECT_EQ(no_sim.log,
             "corvus-sim[sim]: error: timed out waiting for the heartbeat of executive to report "
@@ -76,7 +76,7 @@ TEST(GraphStart, TheSimWaitsUntilEveryPeerHasMatchedItsWriters) {
   // Its /fsw/config has a reader now, but two of its three inputs have no writer yet.
   cdds::Reader config_r(sim, cdds::topics::fsw_config);
   cdds::Writer clock_w(sim, cdds::topics::sim_clock);
-  const Wait partly = wait_for(sim, {"executive", "ground"}, 2s);
+  const Wait partly = wait_for(peers, 2s);
   EXPECT_FALSE(partly.ready);
   EXPECT_EQ(partly.log,
             "corvus-sim[sim]: error: timed out waiting for the heartbeat of executive to report "
@@ -85,7 +85,7 @@ TEST(GraphStart, TheSimWaitsUntilEveryPeerHasMatchedItsWriters) {
   // Every input has a writer: the executive matched them and reports running.
   cdds::Writer science_w(sim, cdds::topics::sim_science);
   cdds::Writer command_w(sim, cdds::topics::shield_command);
-  const Wait all = wait_for(sim, {"executive", "ground"}, 10s);
+  const Wait all = wait_for(peers, 10s);
   EXPECT_TRUE(all.ready) << all.log << executive.out();
   EXPECT_EQ(all.log, "");
   EXPECT_TRUE(ground.running());
