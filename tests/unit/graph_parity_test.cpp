@@ -38,6 +38,9 @@ constexpr int kParityDomain = 226;
 constexpr int kRogueDomain = 227;
 constexpr int kLunarDomain = 224;
 constexpr int kPacedDomain = 225;
+// 0.1 s of wall clock a decision step and a 50 ms command deadline: twice the margin of 3600 x,
+// at which one run in eight missed a deadline mid-mission with both cores saturated by other work.
+constexpr int kPaceRate = 1800;
 constexpr std::uint64_t kSeed = 1000000;  // launch_configs/earth_imaging.yaml
 const std::string kLaunchFile =
     std::string(CORVUS_SOURCE_DIR) + "/launch_configs/earth_imaging.yaml";
@@ -143,7 +146,7 @@ TEST(GraphParity, LaunchWideScenarioOverrideReachesEveryNode) {
   expect_parity(graph, run_in_process({"site=lunar"}));
 }
 
-// Paced (hardware-in-the-loop style) at 3600 x wall clock: 0.05 s a decision step, and the
+// Paced (hardware-in-the-loop style) at kPaceRate x wall clock: 0.1 s a decision step, and the
 // executive's command deadline half of it. The graph answers in about a millisecond, so no
 // configuration is late and the trajectory is the lockstep one; the summary says how the schedule
 // went.
@@ -151,25 +154,26 @@ TEST(GraphParity, PacedGraphKeepsItsScheduleAndMatchesInProcessRun) {
   TempDir dir("corvus_graph_");
   const fs::path summary = dir.path / "summary.json";
   const fs::path log = dir.path / "launch.log";
-  const RunResult run = run_launch(kPacedDomain, summary, log, 60s, {"--pace", "3600"});
+  const RunResult run =
+      run_launch(kPacedDomain, summary, log, 60s, {"--pace", std::to_string(kPaceRate)});
   const std::string output = read_file(log);
   ASSERT_FALSE(run.timed_out) << output;
   ASSERT_EQ(run.exit_code, 0) << output;
   const nlohmann::json graph = nlohmann::json::parse(read_file(summary));
   const nlohmann::json& g = graph["graph"];
   EXPECT_EQ(g["time_mode"], "paced");
-  EXPECT_EQ(g["rate"], 3600.0);
+  EXPECT_EQ(g["rate"], kPaceRate);
   EXPECT_EQ(g["steps"], 90);
   EXPECT_EQ(g["configs_late"], 0) << output;
   EXPECT_EQ(g["configs_missing"], 0) << output;
   // Step 0 too: every node had matched its writers before the sim started (graph_start_test).
   EXPECT_EQ(g["safe_mode_steps"], 0) << output;
-  // 90 steps of 180 s at 3600 x: 4.5 s of wall clock (the schedule, not the graph's speed).
-  EXPECT_NEAR(g["wall_s"].get<double>(), 90 * 180.0 / 3600.0, 0.2);
+  // 90 steps of 180 s at 1800 x: 9 s of wall clock (the schedule, not the graph's speed).
+  EXPECT_NEAR(g["wall_s"].get<double>(), 90 * 180.0 / kPaceRate, 0.2);
   EXPECT_EQ(g["step_latency_ms"]["count"], 90);
   SCOPED_TRACE(output);
   expect_parity(graph, run_in_process());
-  std::printf("paced x3600: wall %.3f s, step latency p50 %.3f ms, clock lateness p99 %.3f ms\n",
+  std::printf("paced x1800: wall %.3f s, step latency p50 %.3f ms, clock lateness p99 %.3f ms\n",
               g["wall_s"].get<double>(), g["step_latency_ms"]["p50"].get<double>(),
               g["clock_lateness_ms"]["p99"].get<double>());
 }
