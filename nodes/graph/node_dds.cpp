@@ -14,6 +14,11 @@ PeerStart::PeerStart(dds::Participant& participant, std::vector<std::string> pee
   if (!peers_.empty()) monitor_.emplace(participant);
 }
 
+PeerStart::PeerStart(dds::Participant& participant, const launch::ParameterSet& sim_parameters)
+    : PeerStart(participant, sim_parameters.has("peers")
+                                 ? launch::split_node_names(sim_parameters.text("peers"))
+                                 : std::vector<std::string>{}) {}
+
 bool PeerStart::wait(NodeLog& log, std::chrono::nanoseconds timeout) const {
   if (!monitor_) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));

@@ -102,7 +102,7 @@ bool wait_for_writers(R& reader, int count, NodeLog& log) {
 /// asymmetric: a writer that has matched a reader sends to it, but the reader drops the samples of
 /// a writer it has not matched yet, and the reliability protocol resends them only after the
 /// writer's next heartbeat (50 ms, nodes/dds/qos.cpp). A node announces NODE_RUNNING only after
-/// this, so that the sim, which waits for every peer to run (wait_for_peers), never publishes
+/// this, so that the sim, which waits for every peer to run (PeerStart), never publishes
 /// step 0 into a reader still blind to its writer.
 template <class... R>
 bool wait_for_upstream(NodeLog& log, R&... readers) {
@@ -115,6 +115,8 @@ bool wait_for_upstream(NodeLog& log, R&... readers) {
 class PeerStart {
  public:
   PeerStart(dds::Participant& participant, std::vector<std::string> peers);
+  /// The peers of the sim's `peers` parameter (none if it is absent).
+  PeerStart(dds::Participant& participant, const launch::ParameterSet& sim_parameters);
   /// Waits (bounded by `timeout`) until the heartbeat of every peer reports NODE_RUNNING. False
   /// on shutdown, or after logging one line that names the peers not running. Without peers (a
   /// sim started by hand) it can only let discovery settle for 100 ms.

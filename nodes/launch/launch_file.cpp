@@ -289,6 +289,12 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
     Section params;
   };
   std::vector<Checked> checked;
+  // The sim starts step 0 once every other corvus node of the launch runs (a `process` node
+  // publishes no heartbeat); a launch file may name fewer, of this launch's nodes.
+  std::vector<std::string> heartbeat_nodes;
+  for (const NodeEntry& e : entries) {
+    if (e.kind->name != "sim" && e.kind->name != "process") heartbeat_nodes.push_back(e.name);
+  }
   for (NodeEntry& e : entries) {
     const Section& node = e.section;
     NodeSpec spec;
@@ -312,37 +318,26 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
     if (!node.has("parameters")) node_yaml["parameters"] = YAML::Node(YAML::NodeType::Map);
     Section params = node.section("parameters");
     YAML::Node params_yaml = node_yaml["parameters"];
-    std::optional<std::vector<std::string>> sim_peers_to_check;  // a sim's own `peers` list
     // The recorder of --record is one more reader of every topic: the nodes wait for it too.
     if (!options.record_dir.empty() && e.kind->find("observers") != nullptr)
       params_yaml["observers"] = "1";
     if (e.kind->name == "sim") {
       if (!summary_abs.empty()) params_yaml["summary"] = summary_abs;
-      // The sim starts step 0 once every other corvus node of the launch runs (a `process` node
-      // publishes no heartbeat); a launch file may name its own list, of this launch's nodes.
-      std::vector<std::string> heartbeat_nodes;
-      for (const NodeEntry& other : entries) {
-        if (other.kind->name != "sim" && other.kind->name != "process")
-          heartbeat_nodes.push_back(other.name);
-      }
-      if (params.has("peers")) {
-        sim_peers_to_check = std::move(heartbeat_nodes);
-      } else if (!heartbeat_nodes.empty()) {
+      if (!params.has("peers") && !heartbeat_nodes.empty())
         params_yaml["peers"] = join(heartbeat_nodes, ",");
-      }
       if (options.pace) {
         params_yaml["mode"] = "paced";
         params_yaml["rate"] = format_number(*options.pace);
       }
     }
     ParameterSet values = validate_parameters(*e.kind, params, shared ? &*shared : nullptr, base);
-    if (sim_peers_to_check) {
+    if (values.has("peers")) {
       for (const std::string& peer : split_node_names(values.text("peers"))) {
-        if (std::find(sim_peers_to_check->begin(), sim_peers_to_check->end(), peer) ==
-            sim_peers_to_check->end())
+        if (std::find(heartbeat_nodes.begin(), heartbeat_nodes.end(), peer) ==
+            heartbeat_nodes.end())
           params.fail("peers", "'" + peer + "' is not a corvus node of this launch (" +
-                                   (sim_peers_to_check->empty() ? std::string("none")
-                                                                : join(*sim_peers_to_check, ", ")) +
+                                   (heartbeat_nodes.empty() ? std::string("none")
+                                                            : join(heartbeat_nodes, ", ")) +
                                    ")");
       }
     }

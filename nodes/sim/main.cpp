@@ -50,8 +50,6 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
   const std::uint64_t seed = p.unsigned_integer("seed");
   const auto config_deadline = graph::seconds(p.number("config_deadline_s"));
   const std::string summary = p.has("summary") ? p.text("summary") : std::string();
-  const std::vector<std::string> peers =
-      p.has("peers") ? launch::split_node_names(p.text("peers")) : std::vector<std::string>{};
   const sim::EarthImagingScenario scenario = graph::load_scenario(p);
   const shield::Shield rules = shield::Shield::embedded("earth_imaging");
   const executive::EarthImagingExecutive safe_executive(
@@ -61,7 +59,7 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
 
   dds::install_shutdown_handlers();
   dds::Participant participant(graph::participant_options(args));
-  const graph::PeerStart peer_start(participant, peers);
+  const graph::PeerStart peer_start(participant, p);
   dds::HeartbeatPublisher heartbeat(participant);
   heartbeat.set_state(msg::NODE_STARTING, "waiting for the graph");
 

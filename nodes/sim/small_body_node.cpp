@@ -53,8 +53,6 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
   const std::uint64_t seed = p.unsigned_integer("seed");
   const auto config_deadline = seconds(p.number("config_deadline_s"));
   const std::string summary = p.has("summary") ? p.text("summary") : std::string();
-  const std::vector<std::string> peers =
-      p.has("peers") ? launch::split_node_names(p.text("peers")) : std::vector<std::string>{};
   const policy::SmallBodySetup setup = load_small_body_setup(p);
   const sim::SmallBodyScenario& scenario = setup.scenario;
   const int actions = small_body_action_count(setup);
@@ -65,7 +63,7 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
 
   dds::install_shutdown_handlers();
   dds::Participant participant(participant_options(args));
-  const PeerStart peer_start(participant, peers);
+  const PeerStart peer_start(participant, p);
   dds::HeartbeatPublisher heartbeat(participant);
   heartbeat.set_state(msg::NODE_STARTING, "waiting for the graph");
   dds::Writer clock_w(participant, dds::topics::sim_clock);

@@ -39,7 +39,7 @@ constexpr int kRogueDomain = 227;
 constexpr int kLunarDomain = 224;
 constexpr int kPacedDomain = 225;
 // 0.1 s of wall clock a decision step and a 50 ms command deadline: twice the margin of 3600 x,
-// at which one run in eight missed a deadline mid-mission with both cores saturated by other work.
+// at which 8 of 80 runs missed a deadline with both cores saturated by other work.
 constexpr int kPaceRate = 1800;
 constexpr std::uint64_t kSeed = 1000000;  // launch_configs/earth_imaging.yaml
 const std::string kLaunchFile =
