@@ -11,6 +11,10 @@ set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+# No a * b + c contracted into one fused multiply-add: GCC does it by default in C++ wherever the
+# target has FMA (AVX-512F code in mlp.cpp, any FMA-native CPU), and then a trajectory's bits
+# would depend on the machine (mlp_kernels_test.cpp caught it).
+add_compile_options(-ffp-contract=off)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)

@@ -7,10 +7,12 @@
 #include <array>
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "nodes/corvus/allocation_counter.hpp"
 #include "policy/network/actor_critic.hpp"
+#include "policy/network/mlp_kernels.hpp"
 #include "policy/ppo/ppo.hpp"
 #include "sim/random.hpp"
 
@@ -45,6 +47,7 @@ void BM_PolicyInference(benchmark::State& state, policy::ActionHead head, bool d
     benchmark::DoNotOptimize(out.value);
     observation[0] = out.value * 1e-9;  // a data dependency between iterations
   }
+  state.SetLabel(std::string(policy::mlp_kernels::chosen().name));  // the instruction set run
   state.counters["allocs_per_call"] =
       benchmark::Counter(static_cast<double>(allocations), benchmark::Counter::kAvgIterations);
 }
@@ -77,6 +80,7 @@ void BM_ActorForward(benchmark::State& state) {
     benchmark::DoNotOptimize(logits.data());
     observation[0] = logits[0] * 1e-9;
   }
+  state.SetLabel(std::string(policy::mlp_kernels::chosen().name));  // the instruction set run
   state.counters["allocs_per_call"] =
       benchmark::Counter(static_cast<double>(allocations), benchmark::Counter::kAvgIterations);
 }

@@ -5,11 +5,11 @@
 // Hinton & Williams 1986); orthogonal_init() follows Saxe, McClelland & Ganguli 2014 with the
 // gains CleanRL's ppo.py uses.
 //
-// forward() runs on the vector kernels below (affine layer and tanh, dispatched to AVX2 when the
-// CPU has it, bit-identical either way). forward_batch() runs every sample through the same
-// kernels, so a value or log-probability recorded during a rollout is reproduced bit for bit by
-// the update's batch pass (the PPO ratio is exactly 1 before the first gradient step);
-// backward_batch() uses Eigen's matrix products.
+// forward() runs on the vector kernels below (affine layer and tanh, dispatched to AVX-512F or
+// AVX2 when the CPU has it, bit-identical whichever runs: mlp_kernels.hpp). forward_batch() runs
+// every sample through the same kernels, so a value or log-probability recorded during a rollout is
+// reproduced bit for bit by the update's batch pass (the PPO ratio is exactly 1 before the first
+// gradient step); backward_batch() uses Eigen's matrix products.
 #include <Eigen/Core>
 #include <Eigen/QR>
 #include <algorithm>
@@ -22,6 +22,7 @@
 #include <utility>
 
 #include "policy/network/actor_critic.hpp"
+#include "policy/network/mlp_kernels.hpp"
 
 namespace corvus::policy {
 
@@ -35,16 +36,20 @@ using MatrixMap = Eigen::Map<Eigen::MatrixXd>;
 //
 // The project builds for baseline x86-64 (SSE2), where glibc's scalar tanh (~9 ns) would dominate
 // inference. These kernels are written once over GCC/Clang vector types and instantiated for the
-// baseline (2 lanes) and for AVX2 (4 lanes, chosen at run time). Neither may use FMA, and every
-// output element goes through the same sequence of IEEE operations in both (the blocking only
-// groups independent rows or lanes), so results are bit-identical whichever variant runs.
-// Vector values never cross a function boundary by value (a 32-byte vector argument has a
-// different ABI with and without AVX): the helpers work through pointers and are inlined.
+// baseline (2 lanes), AVX2 (4 lanes) and AVX-512F (8 lanes), the widest the CPU has chosen at run
+// time. None may use FMA (the build passes -ffp-contract=off: AVX-512F has fused multiply-add,
+// and GCC would otherwise contract a * b + c into it), and every output element goes through the same sequence of IEEE operations in
+// all (the blocking only groups independent rows or lanes), so results are bit-identical whichever
+// variant runs (mlp_kernels_test.cpp).
+// Vector values never cross a function boundary by value (a 32- or 64-byte vector argument has
+// a different ABI with and without AVX): the helpers work through pointers and are inlined.
 
 using Vec2 = double __attribute__((vector_size(16)));
 using Int2 = std::int64_t __attribute__((vector_size(16)));
 using Vec4 = double __attribute__((vector_size(32)));
 using Int4 = std::int64_t __attribute__((vector_size(32)));
+using Vec8 = double __attribute__((vector_size(64)));
+using Int8 = std::int64_t __attribute__((vector_size(64)));
 
 /// y = b + W x for rows [0, lanes * Blocks) of a column-major n_out x n_in W: Blocks vector
 /// accumulators, updated column by column (y_i = ((b_i + w_i0 x_0) + w_i1 x_1) + ...).
@@ -66,17 +71,25 @@ template <typename V, int Blocks>
   for (int q = 0; q < Blocks; ++q) std::memcpy(y + lanes * q, &acc[q], sizeof(V));
 }
 
-/// y = W x + b; W is n_out x n_in column-major at `w`, b (n_out) follows it.
-template <typename V, int Blocks>
+/// y = W x + b; W is n_out x n_in column-major at `w`, b (n_out) follows it. Rows go in groups
+/// of Blocks vectors V, then single vectors V, then single vectors Narrow (narrower than V, or V
+/// itself), then one by one.
+template <typename V, int Blocks, typename Narrow = V>
 [[gnu::always_inline]] inline void affine_impl(const double* w, int n_out, int n_in,
                                                const double* x, double* y) {
   constexpr int lanes = sizeof(V) / sizeof(double);
+  constexpr int narrow_lanes = sizeof(Narrow) / sizeof(double);
   const double* b = w + static_cast<std::ptrdiff_t>(n_out) * n_in;
   int i = 0;
   for (; i + lanes * Blocks <= n_out; i += lanes * Blocks) {
     affine_rows<V, Blocks>(w + i, b + i, x, y + i, n_out, n_in);
   }
   for (; i + lanes <= n_out; i += lanes) affine_rows<V, 1>(w + i, b + i, x, y + i, n_out, n_in);
+  if constexpr (narrow_lanes < lanes) {
+    for (; i + narrow_lanes <= n_out; i += narrow_lanes) {
+      affine_rows<Narrow, 1>(w + i, b + i, x, y + i, n_out, n_in);
+    }
+  }
   for (; i < n_out; ++i) {  // the same operation order as a vector lane
     double acc = b[i];
     for (int k = 0; k < n_in; ++k) acc += w[static_cast<std::ptrdiff_t>(k) * n_out + i] * x[k];
@@ -158,33 +171,69 @@ void tanh_baseline(double* y, int n) {
 [[gnu::target("avx2")]] void tanh_avx2(double* y, int n) {
   tanh_impl<Vec4, Int4>(y, n);
 }
+// AVX-512F: 32 registers, so a 96-wide layer accumulates in one pass of 12 vectors.
+[[gnu::target("avx512f")]] void affine_avx512(const double* w, int n_out, int n_in, const double* x,
+                                              double* y) {
+  affine_impl<Vec8, 12, Vec4>(w, n_out, n_in, x, y);
+}
+[[gnu::target("avx512f")]] void tanh_avx512(double* y, int n) {
+  tanh_impl<Vec8, Int8>(y, n);
+}
 #endif
 
-struct Kernels {
-  void (*affine)(const double*, int, int, const double*, double*);
-  void (*tanh)(double*, int);
+}  // namespace
+
+namespace mlp_kernels {
+
+namespace {
+
+struct SupportedSets {
+  KernelSet sets[3];
+  int count = 0;
 };
 
-const Kernels& kernels() {
-  static const Kernels chosen = [] {
+const SupportedSets& supported_sets() {
+  static const SupportedSets found = [] {
+    SupportedSets s;
+    s.sets[s.count++] = KernelSet{"baseline", affine_baseline, tanh_baseline};
 #ifdef CORVUS_MLP_AVX2
     __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx2")) return Kernels{affine_avx2, tanh_avx2};
+    if (__builtin_cpu_supports("avx2"))
+      s.sets[s.count++] = KernelSet{"avx2", affine_avx2, tanh_avx2};
+    if (__builtin_cpu_supports("avx512f")) {
+      s.sets[s.count++] = KernelSet{"avx512f", affine_avx512, tanh_avx512};
+    }
 #endif
-    return Kernels{affine_baseline, tanh_baseline};
+    return s;
   }();
-  return chosen;
+  return found;
 }
+
+}  // namespace
+
+std::span<const KernelSet> supported() {
+  const SupportedSets& s = supported_sets();
+  return {s.sets, static_cast<std::size_t>(s.count)};
+}
+
+const KernelSet& chosen() {
+  const SupportedSets& s = supported_sets();
+  return s.sets[s.count - 1];
+}
+
+}  // namespace mlp_kernels
+
+namespace {
 
 /// y = W x + b for one sample.
 void affine(const double* w, int n_out, int n_in, const double* x, double* y) {
-  kernels().affine(w, n_out, n_in, x, y);
+  mlp_kernels::chosen().affine(w, n_out, n_in, x, y);
 }
 
 /// The hidden activation applied in place.
 void activate(Activation activation, double* y, int n) {
   if (activation == Activation::tanh) {
-    kernels().tanh(y, n);
+    mlp_kernels::chosen().tanh(y, n);
   } else {
     for (int i = 0; i < n; ++i) y[i] = y[i] < 0.0 ? 0.0 : y[i];  // NaN propagates
   }
