@@ -19,6 +19,7 @@
 #include "nodes/graph/node_runtime.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
 #include "nodes/graph/step_io.hpp"
+#include "nodes/graph/step_readers.hpp"
 #include "policy/env/earth_imaging_setup.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
@@ -52,7 +53,7 @@ int run_executive(const launch::NodeArguments& args, graph::NodeLog& log) {
   dds::Writer config_w(participant, dds::topics::fsw_config);
   // Downstream first: upstream readers are created once /fsw/config reaches the sim, so the sim
   // (which waits for them) never publishes step 0 into a half-connected chain.
-  if (!graph::wait_for_readers(config_w, 1 + observers, log))
+  if (!graph::wait_for_step_readers(config_w, "earth_imaging", observers, log))
     return dds::shutdown_requested() ? 0 : 1;
   graph::Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, graph::waking<msg::Clock>(wake));

@@ -21,6 +21,7 @@
 #include "nodes/graph/small_body_messages.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
 #include "nodes/graph/step_io.hpp"
+#include "nodes/graph/step_readers.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/time.hpp"
 
@@ -48,7 +49,8 @@ int run_small_body_executive(const launch::NodeArguments& args, NodeLog& log) {
   dds::HeartbeatPublisher heartbeat(participant);
   heartbeat.set_state(msg::NODE_STARTING, "waiting for the sim");
   dds::Writer config_w(participant, dds::topics::fsw_config);
-  if (!wait_for_readers(config_w, 1 + observers, log)) return dds::shutdown_requested() ? 0 : 1;
+  if (!wait_for_step_readers(config_w, "small_body", observers, log))
+    return dds::shutdown_requested() ? 0 : 1;
   Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, waking<msg::Clock>(wake));
   dds::Reader science_r(participant, dds::topics::sim_science,

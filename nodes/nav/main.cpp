@@ -14,6 +14,7 @@
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/node_runtime.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
+#include "nodes/graph/step_readers.hpp"
 #include "sim/config/yaml_config.hpp"
 
 namespace corvus {
@@ -38,7 +39,7 @@ int run_nav(const launch::NodeArguments& args, graph::NodeLog& log) {
   heartbeat.set_state(msg::NODE_STARTING, "waiting for policy and shield");
   dds::Writer estimate_w(participant, dds::topics::nav_estimate);
   // The policy and the shield read the estimate; both must be there before the sim starts.
-  if (!graph::wait_for_readers(estimate_w, 2 + observers, log))
+  if (!graph::wait_for_step_readers(estimate_w, "earth_imaging", observers, log))
     return dds::shutdown_requested() ? 0 : 1;
   graph::Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, graph::waking<msg::Clock>(wake));

@@ -23,6 +23,7 @@
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/small_body_messages.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
+#include "nodes/graph/step_readers.hpp"
 #include "nodes/nav/ekf.hpp"
 #include "policy/env/small_body_env.hpp"
 #include "sim/config/yaml_config.hpp"
@@ -55,7 +56,8 @@ int run_small_body_nav(const launch::NodeArguments& args, NodeLog& log) {
   heartbeat.set_state(msg::NODE_STARTING, "waiting for policy, shield, executive and sim");
   dds::Writer estimate_w(participant, dds::topics::nav_estimate);
   // Policy, shield and executive fly on the estimate; the sim books the position error from it.
-  if (!wait_for_readers(estimate_w, 4 + observers, log)) return dds::shutdown_requested() ? 0 : 1;
+  if (!wait_for_step_readers(estimate_w, "small_body", observers, log))
+    return dds::shutdown_requested() ? 0 : 1;
   Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, waking<msg::Clock>(wake));
   dds::Reader meas_r(participant, dds::topics::sim_measurement,

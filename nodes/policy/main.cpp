@@ -18,6 +18,7 @@
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/node_runtime.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
+#include "nodes/graph/step_readers.hpp"
 #include "policy/env/earth_imaging_env.hpp"
 #include "policy/env/earth_imaging_setup.hpp"
 #include "policy/network/policy_runner.hpp"
@@ -56,7 +57,7 @@ int run_policy(const launch::NodeArguments& args, graph::NodeLog& log) {
   dds::HeartbeatPublisher heartbeat(participant);
   heartbeat.set_state(msg::NODE_STARTING, "waiting for the shield");
   dds::Writer request_w(participant, dds::topics::policy_request);
-  if (!graph::wait_for_readers(request_w, 1 + observers, log))
+  if (!graph::wait_for_step_readers(request_w, "earth_imaging", observers, log))
     return dds::shutdown_requested() ? 0 : 1;
   graph::Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, graph::waking<msg::Clock>(wake));

@@ -18,6 +18,7 @@
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/small_body_messages.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
+#include "nodes/graph/step_readers.hpp"
 #include "policy/network/policy_runner.hpp"
 #include "policy/observation/small_body_observation.hpp"
 #include "sim/config/yaml_config.hpp"
@@ -55,7 +56,8 @@ int run_small_body_policy(const launch::NodeArguments& args, NodeLog& log) {
   dds::HeartbeatPublisher heartbeat(participant);
   heartbeat.set_state(msg::NODE_STARTING, "waiting for the shield");
   dds::Writer request_w(participant, dds::topics::policy_request);
-  if (!wait_for_readers(request_w, 1 + observers, log)) return dds::shutdown_requested() ? 0 : 1;
+  if (!wait_for_step_readers(request_w, "small_body", observers, log))
+    return dds::shutdown_requested() ? 0 : 1;
   Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, waking<msg::Clock>(wake));
   dds::Reader estimate_r(participant, dds::topics::nav_estimate,

@@ -16,6 +16,7 @@
 #include "nodes/graph/node_runtime.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
 #include "nodes/graph/step_io.hpp"
+#include "nodes/graph/step_readers.hpp"
 #include "nodes/shield/earth_imaging_shield_inputs.hpp"
 #include "nodes/shield/shield.hpp"
 #include "policy/env/earth_imaging_env.hpp"
@@ -51,7 +52,7 @@ int run_shield(const launch::NodeArguments& args, graph::NodeLog& log) {
   heartbeat.set_state(msg::NODE_STARTING, "waiting for the executive");
   dds::Writer command_w(participant, dds::topics::shield_command);
   dds::Writer event_w(participant, dds::topics::shield_event);
-  if (!graph::wait_for_readers(command_w, 1 + observers, log))
+  if (!graph::wait_for_step_readers(command_w, "earth_imaging", observers, log))
     return dds::shutdown_requested() ? 0 : 1;
   graph::Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, graph::waking<msg::Clock>(wake));

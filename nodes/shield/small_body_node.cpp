@@ -22,6 +22,7 @@
 #include "nodes/graph/small_body_messages.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
 #include "nodes/graph/step_io.hpp"
+#include "nodes/graph/step_readers.hpp"
 #include "nodes/shield/shield.hpp"
 #include "nodes/shield/small_body_shield_inputs.hpp"
 #include "sim/config/yaml_config.hpp"
@@ -54,7 +55,8 @@ int run_small_body_shield(const launch::NodeArguments& args, NodeLog& log) {
   heartbeat.set_state(msg::NODE_STARTING, "waiting for the executive");
   dds::Writer command_w(participant, dds::topics::shield_command);
   dds::Writer event_w(participant, dds::topics::shield_event);
-  if (!wait_for_readers(command_w, 1 + observers, log)) return dds::shutdown_requested() ? 0 : 1;
+  if (!wait_for_step_readers(command_w, "small_body", observers, log))
+    return dds::shutdown_requested() ? 0 : 1;
   Wakeup wake;
   dds::Reader clock_r(participant, dds::topics::sim_clock, waking<msg::Clock>(wake));
   dds::Reader request_r(participant, dds::topics::policy_request,

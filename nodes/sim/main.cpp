@@ -29,6 +29,7 @@
 #include "nodes/graph/paced_schedule.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
 #include "nodes/graph/step_io.hpp"
+#include "nodes/graph/step_readers.hpp"
 #include "policy/env/earth_imaging_env.hpp"
 #include "policy/env/earth_imaging_setup.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
@@ -91,11 +92,11 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
 
   // Start: every reader of step 0 must be there (state streams are VOLATILE). The nodes create
   // their upstream readers only after their own writers matched, so this covers the whole chain.
-  if (!graph::wait_for_readers(clock_w, 4 + observers, log) ||
-      !graph::wait_for_readers(meas_w, 1 + observers, log) ||
-      !graph::wait_for_readers(res_w, 2 + observers, log) ||
-      !graph::wait_for_readers(sci_w, 2 + observers, log) ||
-      !graph::wait_for_readers(truth_w, 1 + observers, log))
+  if (!graph::wait_for_step_readers(clock_w, "earth_imaging", observers, log) ||
+      !graph::wait_for_step_readers(meas_w, "earth_imaging", observers, log) ||
+      !graph::wait_for_step_readers(res_w, "earth_imaging", observers, log) ||
+      !graph::wait_for_step_readers(sci_w, "earth_imaging", observers, log) ||
+      !graph::wait_for_step_readers(truth_w, "earth_imaging", observers, log))
     return dds::shutdown_requested() ? 0 : 1;
   if (!graph::wait_for_writers(config_r, 1, log)) return dds::shutdown_requested() ? 0 : 1;
   // Every peer's readers have matched their writers (wait_for_upstream): step 0 reaches them all.

@@ -33,6 +33,7 @@
 #include "nodes/graph/small_body_messages.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
 #include "nodes/graph/step_io.hpp"
+#include "nodes/graph/step_readers.hpp"
 #include "policy/env/small_body_env.hpp"
 #include "policy/eval/small_body_eval.hpp"
 #include "sim/config/yaml_config.hpp"
@@ -86,11 +87,11 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
 
   // Start: every reader of step 0 (state streams are VOLATILE), the executive, and the ground's
   // schedule (the DSN windows this episode flies).
-  if (!wait_for_readers(clock_w, 4 + observers, log) ||
-      !wait_for_readers(meas_w, 2 + observers, log) ||
-      !wait_for_readers(res_w, 2 + observers, log) ||
-      !wait_for_readers(sci_w, 3 + observers, log) ||
-      !wait_for_readers(truth_w, 1 + observers, log))
+  if (!wait_for_step_readers(clock_w, "small_body", observers, log) ||
+      !wait_for_step_readers(meas_w, "small_body", observers, log) ||
+      !wait_for_step_readers(res_w, "small_body", observers, log) ||
+      !wait_for_step_readers(sci_w, "small_body", observers, log) ||
+      !wait_for_step_readers(truth_w, "small_body", observers, log))
     return dds::shutdown_requested() ? 0 : 1;
   if (!wait_for_writers(config_r, 1, log) || !wait_for_writers(schedule_r, 1, log))
     return dds::shutdown_requested() ? 0 : 1;

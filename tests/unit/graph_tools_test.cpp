@@ -10,9 +10,12 @@
 //     implies, `corvus bag info` agrees, and `corvus bag play` into a fresh `corvus bag record` on
 //     another domain reproduces the state streams byte for byte, in order.
 //
+//   - the step readers every node's writers wait for before step 0 (nodes/graph/step_readers.hpp)
+//     are the readers the running graph of each scenario has, as discovery reports them.
+//
 // The references are the scenario (steps, decision step), the pace given, this test's own readers
-// of the graph, the mission summary and the bytes in the databases. This file owns DDS domain ids
-// 212..215.
+// of the graph, discovery, the mission summary and the bytes in the databases. This file owns DDS
+// domain ids 212..217.
 #include <sqlite3.h>
 
 #include <algorithm>
@@ -40,6 +43,8 @@
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/topics.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
+#include "nodes/graph/step_readers.hpp"
+#include "nodes/tools/graph.hpp"
 #include "nodes/tools/message_value.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
 #include "tests/support/process_helpers.hpp"
@@ -60,6 +65,8 @@ constexpr int kEchoHzDomain = 212;
 constexpr int kLateJoinerDomain = 213;
 constexpr int kRecordDomain = 214;
 constexpr int kReplayDomain = 215;
+constexpr int kEarthImagingReadersDomain = 216;
+constexpr int kSmallBodyReadersDomain = 217;
 // Sim seconds per wall second: a 180 s decision step every 0.1 s of wall time (10 Hz), so the
 // 90-step mission takes 9 s.
 constexpr double kPace = 1800.0;
@@ -364,6 +371,54 @@ TEST(GraphTools, LateJoinersGetTheScheduleAndTheLatestConfiguration) {
       yaml_value(s, "\nrevision: ").value_or("?").c_str(),
       static_cast<long long>(echoed_step(s).value_or(-1)), static_cast<long long>(*k),
       static_cast<long long>(latest_before), static_cast<long long>(step_after));
+}
+
+// The readers each step writer waits for before step 0 (step_readers.hpp) against the readers of
+// the launched graph, found by discovery once step 1 has begun (every node has created all its
+// readers by then). A missing row entry lets step 0 start with a reader its writer does not know,
+// which loses step 0's sample (VOLATILE); an extra one would stall the start.
+void expect_step_readers_of_running_graph(const std::string& scenario, const fs::path& launch_file,
+                                          const char* pace, int domain) {
+  TempDir dir("corvus_graph_tools_");
+  Watcher watcher(domain);
+  const ct::Graph discovery(domain, "graph_tools_discovery");
+  auto launch = start_corvus({"launch", launch_file.string(), "--pace", pace, "--summary",
+                              (dir.path / "summary.json").string()},
+                             domain, dir.path, "launch");
+  ASSERT_TRUE(watcher.wait_for_step(1, 30s)) << launch->err();
+  discovery.settle(500ms, 500ms, 5s);
+  const auto& table = scenario == "small_body" ? corvus::graph::kSmallBodyStepReaders
+                                               : corvus::graph::kEarthImagingStepReaders;
+  for (const corvus::graph::StepReaders& row : table) {
+    std::vector<std::string> expected;
+    for (const std::string_view node : row.nodes) {
+      if (!node.empty()) expected.emplace_back(node);
+    }
+    std::vector<std::string> found;
+    for (const ct::Endpoint& e : discovery.endpoints("rt" + std::string(row.topic))) {
+      if (e.kind == ct::Endpoint::Kind::subscription && e.node != "graph_tools_watcher")
+        found.push_back(e.node);
+    }
+    std::sort(expected.begin(), expected.end());
+    std::sort(found.begin(), found.end());
+    EXPECT_EQ(found, expected) << scenario << " " << row.topic;
+    EXPECT_EQ(row.count(), static_cast<int>(expected.size()));
+  }
+  EXPECT_FALSE(watcher.done()) << "the mission ended before discovery was read";
+  launch->interrupt();  // the launch stops its nodes on SIGINT
+  (void)launch->wait(20s);
+  EXPECT_FALSE(launch->timed_out()) << launch->err();
+}
+
+TEST(GraphTools, StepReadersAreTheReadersOfTheRunningEarthImagingGraph) {
+  expect_step_readers_of_running_graph("earth_imaging", kLaunchFile, "1800",
+                                       kEarthImagingReadersDomain);
+}
+
+TEST(GraphTools, StepReadersAreTheReadersOfTheRunningSmallBodyGraph) {
+  expect_step_readers_of_running_graph(
+      "small_body", fs::path(CORVUS_SOURCE_DIR) / "launch_configs/small_body.yaml", "2000",
+      kSmallBodyReadersDomain);
 }
 
 TEST(GraphTools, RecordedMissionHasEveryTopicAndReplaysByteForByte) {
