@@ -4,8 +4,9 @@
 // listed here (plus the launch's observers, such as the recorder). A count one short lets step 0
 // start while one reader is still unknown to its writer, which then loses step 0: /policy/request
 // waited for one reader, the sim's, so the shield now and then never saw step 0's request and the
-// executive flew it in safe mode (1 launch in about 150). graph_start_test checks each row against
-// the readers that discovery reports from a running graph of each scenario.
+// executive flew it in safe mode (6 of 150 lockstep launches on a saturated machine).
+// graph_start_test checks each row against the readers that discovery reports from a running graph
+// of each scenario.
 #pragma once
 
 #include <array>
