@@ -5,7 +5,7 @@
 // start while one reader is still unknown to its writer, which then loses step 0: /policy/request
 // waited for one reader, the sim's, so the shield now and then never saw step 0's request and the
 // executive flew it in safe mode (6 of 150 lockstep launches on a saturated machine).
-// graph_start_test checks each row against the readers that discovery reports from a running graph
+// graph_tools_test checks each row against the readers that discovery reports from a running graph
 // of each scenario.
 #pragma once
 
