@@ -55,6 +55,8 @@ inline constexpr std::array<StepReaders, 9> kSmallBodyStepReaders{{
 
 /// The row of `topic` in the table of `scenario` ("earth_imaging" or "small_body").
 inline const StepReaders& step_readers(std::string_view scenario, std::string_view topic) {
+  if (scenario != "earth_imaging" && scenario != "small_body")
+    throw std::logic_error("no step readers listed for scenario " + std::string(scenario));
   const auto& table = scenario == "small_body" ? kSmallBodyStepReaders : kEarthImagingStepReaders;
   for (const StepReaders& row : table) {
     if (row.topic == topic) return row;

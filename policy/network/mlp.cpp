@@ -13,6 +13,7 @@
 #include <Eigen/Core>
 #include <Eigen/QR>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -38,9 +39,9 @@ using MatrixMap = Eigen::Map<Eigen::MatrixXd>;
 // inference. These kernels are written once over GCC/Clang vector types and instantiated for the
 // baseline (2 lanes), AVX2 (4 lanes) and AVX-512F (8 lanes), the widest the CPU has chosen at run
 // time. None may use FMA (the build passes -ffp-contract=off: AVX-512F has fused multiply-add,
-// and GCC would otherwise contract a * b + c into it), and every output element goes through the same sequence of IEEE operations in
-// all (the blocking only groups independent rows or lanes), so results are bit-identical whichever
-// variant runs (mlp_kernels_test.cpp).
+// and GCC would otherwise contract a * b + c into it), and every output element goes through the
+// same sequence of IEEE operations in all (the blocking only groups independent rows or lanes), so
+// results are bit-identical whichever variant runs (mlp_kernels_test.cpp).
 // Vector values never cross a function boundary by value (a 32- or 64-byte vector argument has
 // a different ABI with and without AVX): the helpers work through pointers and are inlined.
 
@@ -188,8 +189,8 @@ namespace mlp_kernels {
 namespace {
 
 struct SupportedSets {
-  KernelSet sets[3];
-  int count = 0;
+  std::array<KernelSet, 3> sets{};
+  std::size_t count = 0;
 };
 
 const SupportedSets& supported_sets() {
@@ -198,8 +199,9 @@ const SupportedSets& supported_sets() {
     s.sets[s.count++] = KernelSet{"baseline", affine_baseline, tanh_baseline};
 #ifdef CORVUS_MLP_AVX2
     __builtin_cpu_init();
-    if (__builtin_cpu_supports("avx2"))
+    if (__builtin_cpu_supports("avx2")) {
       s.sets[s.count++] = KernelSet{"avx2", affine_avx2, tanh_avx2};
+    }
     if (__builtin_cpu_supports("avx512f")) {
       s.sets[s.count++] = KernelSet{"avx512f", affine_avx512, tanh_avx512};
     }
@@ -213,7 +215,7 @@ const SupportedSets& supported_sets() {
 
 std::span<const KernelSet> supported() {
   const SupportedSets& s = supported_sets();
-  return {s.sets, static_cast<std::size_t>(s.count)};
+  return std::span<const KernelSet>(s.sets).first(s.count);
 }
 
 const KernelSet& chosen() {
