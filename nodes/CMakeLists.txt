@@ -1,7 +1,7 @@
 # Node logic libraries (no DDS) and the corvus command.
 file(GLOB CORVUS_SHIELD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shield/*.cpp)
 list(REMOVE_ITEM CORVUS_SHIELD_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/shield/main.cpp)  # corvus-shield
-list(FILTER CORVUS_SHIELD_SOURCES EXCLUDE REGEX "_node\\.cpp$")  # node bodies (DDS) go with main.cpp
+list(FILTER CORVUS_SHIELD_SOURCES EXCLUDE REGEX "_(node|components)\\.cpp$")  # node bodies (DDS) go with main.cpp
 add_library(corvus_shield STATIC ${CORVUS_SHIELD_SOURCES})
 target_include_directories(corvus_shield PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(corvus_shield PUBLIC corvus_sim yaml-cpp)
@@ -10,7 +10,7 @@ corvus_embed_text(corvus_shield safety_spec_text ${CORVUS_SHIELD_SPECS})
 
 file(GLOB CORVUS_EXECUTIVE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/executive/*.cpp)
 list(REMOVE_ITEM CORVUS_EXECUTIVE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/executive/main.cpp)  # corvus-executive
-list(FILTER CORVUS_EXECUTIVE_SOURCES EXCLUDE REGEX "_node\\.cpp$")  # node bodies (DDS) go with main.cpp
+list(FILTER CORVUS_EXECUTIVE_SOURCES EXCLUDE REGEX "_(node|components)\\.cpp$")  # node bodies (DDS) go with main.cpp
 add_library(corvus_executive STATIC ${CORVUS_EXECUTIVE_SOURCES})
 target_include_directories(corvus_executive PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(corvus_executive PUBLIC corvus_sim)
@@ -18,7 +18,7 @@ target_link_libraries(corvus_executive PUBLIC corvus_sim)
 # corvus_ground: the ground segment's contact plan (DSN windows, outages in force); logic only.
 file(GLOB CORVUS_GROUND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ground/*.cpp)
 list(REMOVE_ITEM CORVUS_GROUND_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ground/main.cpp)  # corvus-ground
-list(FILTER CORVUS_GROUND_SOURCES EXCLUDE REGEX "_node\\.cpp$")
+list(FILTER CORVUS_GROUND_SOURCES EXCLUDE REGEX "_(node|components)\\.cpp$")
 add_library(corvus_ground STATIC ${CORVUS_GROUND_SOURCES})
 target_include_directories(corvus_ground PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(corvus_ground PUBLIC corvus_sim)
@@ -26,7 +26,7 @@ target_link_libraries(corvus_ground PUBLIC corvus_sim)
 # corvus_nav: the small-body EKF (logic only, no DDS); corvus-nav's main.cpp is the node.
 file(GLOB CORVUS_NAV_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/nav/*.cpp)
 list(REMOVE_ITEM CORVUS_NAV_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/nav/main.cpp)  # corvus-nav
-list(FILTER CORVUS_NAV_SOURCES EXCLUDE REGEX "_node\\.cpp$")  # node bodies (DDS) go with main.cpp
+list(FILTER CORVUS_NAV_SOURCES EXCLUDE REGEX "_(node|components)\\.cpp$")  # node bodies (DDS) go with main.cpp
 add_library(corvus_nav STATIC ${CORVUS_NAV_SOURCES})
 target_include_directories(corvus_nav PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(corvus_nav PUBLIC corvus_sim)
@@ -77,7 +77,8 @@ target_include_directories(corvus_graph PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(corvus_graph PUBLIC corvus_eval corvus_dds corvus_launch corvus_ground)
 foreach(kind sim nav policy shield executive ground)
   # main.cpp and the scenario bodies it dispatches to (<scenario>_node.cpp).
-  file(GLOB node_bodies CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*_node.cpp)
+  file(GLOB node_bodies CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*_node.cpp
+       ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*_components.cpp)
   add_executable(corvus-${kind} ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/main.cpp ${node_bodies})
   target_link_libraries(corvus-${kind} PRIVATE corvus_graph)
 endforeach()

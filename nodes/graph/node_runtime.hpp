@@ -71,43 +71,6 @@ class StepGate {
   std::int64_t clock_step_ = -1;
 };
 
-/// The accepted input of one stream for the step being assembled.
-template <class Message>
-struct Slot {
-  Message msg;
-  bool ready = false;
-  std::int64_t step() const { return msg.header().step(); }
-  /// Drops an input of a step older than `expected` (the node moved on).
-  void drop_older(std::int64_t expected) {
-    if (ready && step() < expected) ready = false;
-  }
-};
-
-/// Takes every sample of `reader` into `scratch`; one that passes `check` (message -> optional
-/// reason) and the step gate is copied into `slot` (sequences keep their capacity, so the steady
-/// state does not allocate). Others are logged and dropped. Returns the samples accepted.
-template <class R, class Check>
-int drain_into(R& reader, typename R::Message& scratch, Slot<typename R::Message>& slot,
-               StepGate& gate, NodeLog& log, Check&& check) {
-  int accepted = 0;
-  while (reader.take(scratch)) {
-    const std::int64_t step = scratch.header().step();
-    if (auto why = check(scratch)) {
-      log.reject(reader.topic().name, step, *why);
-      continue;
-    }
-    if (auto why = gate.check(step)) {
-      log.reject(reader.topic().name, step, *why);
-      continue;
-    }
-    if (gate.move_to(step)) log.info("moved ahead to step " + std::to_string(step));
-    slot.msg = scratch;
-    slot.ready = true;
-    ++accepted;
-  }
-  return accepted;
-}
-
 /// nullopt for a well-formed /sim/clock sample, else the reason (every scenario's nodes).
 std::optional<std::string> check_clock(const msg::Clock& m);
 

@@ -99,16 +99,16 @@ struct ShieldVerdict {
   std::uint32_t allowed_mask = 0;
 };
 
-/// Publishes /shield/command k and, for an override, a /shield/event saying why with the
-/// telemetry classified. `command` and `event` keep their source and kind between calls.
-template <class CommandWriter, class EventWriter>
-void publish_shield_verdict(CommandWriter& command_w, EventWriter& event_w, std::int64_t k,
-                            std::int64_t sim_time_ns, const ShieldVerdict& v,
-                            const shield::Shield& safety, std::span<const double> telemetry,
-                            msg::Command& command, msg::ShieldEvent& event, NodeLog& log) {
+/// Fills /shield/command k and, for an override, the /shield/event saying why with the telemetry
+/// classified. `command` and `event` keep their source and kind between calls. Returns whether the
+/// event is to be sent.
+inline bool fill_shield_verdict(std::int64_t k, std::int64_t sim_time_ns, const ShieldVerdict& v,
+                                const shield::Shield& safety, std::span<const double> telemetry,
+                                msg::Command& command, msg::ShieldEvent& event) {
   const bool enabled = v.state >= 0;
   command.header().step(k);
   command.header().sim_time_ns(sim_time_ns);
+  command.action_kind(msg::ACTION_MODE);
   command.request_step(k);
   command.mode(v.action);
   command.requested_mode(v.requested);
@@ -116,11 +116,10 @@ void publish_shield_verdict(CommandWriter& command_w, EventWriter& event_w, std:
   command.shield_state(v.state);
   command.shield_state_name() = enabled ? safety.state_name(v.state).c_str() : "";
   command.allowed_mask(v.allowed_mask);
-  if (!command_w.publish(command))
-    log.error("publishing /shield/command step " + std::to_string(k) + " failed");
-  if (!v.overridden) return;
+  if (!v.overridden) return false;
   event.header().step(k);
   event.header().sim_time_ns(sim_time_ns);
+  event.kind(msg::SHIELD_EVENT_OVERRIDE);
   event.requested_mode(v.requested);
   event.commanded_mode(v.action);
   event.shield_state(v.state);
@@ -131,37 +130,7 @@ void publish_shield_verdict(CommandWriter& command_w, EventWriter& event_w, std:
       ("'" + safety.action_name(v.requested) + "' is not allowed in '" +
        safety.state_name(v.state) + "'; commanded '" + safety.action_name(v.action) + "'")
           .c_str();
-  if (!event_w.publish(event)) log.error("publishing /shield/event failed");
-}
-
-/// The executive's end of step k: stamps and publishes `out` (the configuration of step k, on
-/// the command of k or, without one, on the safe mode), and logs the transitions into and out of
-/// the safe mode once each, keeping the heartbeat's state with them. `why_safe` completes "safe
-/// mode (...)" in the log.
-template <class ConfigWriter, class Heartbeat>
-void publish_step_config(ConfigWriter& config_w, Heartbeat& heartbeat, std::int64_t k,
-                         std::int64_t sim_time_ns, bool have_command, std::string_view missing,
-                         double deadline_s, std::string_view why_safe, bool& in_safe_mode,
-                         msg::FswConfig& out, NodeLog& log) {
-  out.header().step(k);
-  out.header().sim_time_ns(sim_time_ns);
-  out.command_step(have_command ? k : -1);
-  out.safe_mode(!have_command);
-  if (!config_w.publish(out))
-    log.error("publishing /fsw/config step " + std::to_string(k) + " failed");
-  heartbeat.set_step(k, sim_time_ns);
-  if (!have_command && !in_safe_mode) {
-    char within[48];
-    std::snprintf(within, sizeof within, " within %g s", deadline_s);
-    log.info("no " + std::string(missing) + " for step " + std::to_string(k) + within +
-             ": safe mode (" + std::string(why_safe) + ")");
-    heartbeat.set_state(msg::NODE_SAFE_MODE, "no command");
-    in_safe_mode = true;
-  } else if (have_command && in_safe_mode) {
-    log.info("commands are back at step " + std::to_string(k) + ": leaving safe mode");
-    heartbeat.set_state(msg::NODE_RUNNING);
-    in_safe_mode = false;
-  }
+  return true;
 }
 
 /// A launch file's scripted outage `id` (1, 2, ...) as /ground/outage carries it.

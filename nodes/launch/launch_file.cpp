@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <charconv>
 #include <cstdlib>
@@ -10,12 +11,15 @@
 #include <optional>
 #include <set>
 #include <system_error>
+#include <tuple>
 
 #include "nodes/dds/participant.hpp"
+#include "nodes/dds/topics.hpp"
 #include "nodes/launch/node_schema.hpp"
 #include "policy/env/small_body_setup.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
+#include "sim/scenarios/topology.hpp"
 
 namespace corvus::launch {
 
@@ -123,6 +127,44 @@ std::string resolve_program(const std::string& program, const fs::path& base,
   params.fail("command", "cannot find the program '" + program + "' in PATH");
 }
 
+// Every input of the launch's corvus nodes has a writer among them (the scenario's topology,
+// sim/scenarios/topology.hpp), or is declared written from outside the launch (`external_topics`:
+// a hardware-in-the-loop rig, another host). An optional (observed) input needs none. `nodes`
+// pairs each node's name with its kind and scenario; kinds outside the topology (process) are
+// opaque and write nothing the check can know of.
+void check_inputs_written(
+    const std::string& file,
+    const std::vector<std::tuple<std::string, std::string, std::string>>& nodes,
+    const std::set<std::string>& external) {
+  for (const auto& [name, kind, scenario] : nodes) {
+    if (scenario.empty()) continue;
+    const sim::Topology* topology = nullptr;
+    try {
+      topology = &sim::scenario_topology(scenario);
+    } catch (const std::invalid_argument&) {
+      continue;  // a scenario without a graph: its nodes refuse it themselves
+    }
+    const sim::Participant* participant = topology->find(kind);
+    if (participant == nullptr) continue;
+    for (const sim::TopicRead& r : participant->reads) {
+      if (r.topic.empty() || r.kind == sim::ReadKind::observed) continue;
+      const std::string topic(r.topic);
+      if (external.count(topic)) continue;
+      const bool written = std::any_of(nodes.begin(), nodes.end(), [&](const auto& other) {
+        const sim::Participant* w = topology->find(std::get<1>(other));
+        return std::get<2>(other) == scenario && w != nullptr && w->writes_topic(r.topic);
+      });
+      if (!written) {
+        const std::vector<std::string_view> writers = topology->writers(r.topic);
+        throw ConfigError(file + ": nodes." + name + ": reads " + topic +
+                          ", which no node of this launch writes (add its writer, the " +
+                          (writers.empty() ? std::string("?") : std::string(writers.front())) +
+                          " node, or list the topic in external_topics)");
+      }
+    }
+  }
+}
+
 }  // namespace
 
 std::string current_executable() {
@@ -196,6 +238,15 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
 
   std::optional<Section> shared;
   if (root.has("parameters")) shared.emplace(root.section("parameters"));
+  // Topics written from outside the launch (a hardware-in-the-loop rig, another host): the
+  // nodes that read them are not refused for want of a writer.
+  std::set<std::string> external_topics;
+  if (root.has("external_topics")) {
+    for (const std::string& t : root.strings("external_topics")) {
+      if (!dds::find_topic(t)) root.fail("external_topics", "unknown topic '" + t + "'");
+      external_topics.insert(t);
+    }
+  }
 
   // The nodes: a mapping from name to entry, in start order. YAML lets a key repeat; the launcher
   // does not.
@@ -396,6 +447,16 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
       }
     }
     out.nodes.push_back(std::move(spec));
+  }
+
+  // Last, the graph itself: every input of its nodes has a writer.
+  {
+    std::vector<std::tuple<std::string, std::string, std::string>> graph_nodes;
+    for (const Checked& c : checked) {
+      graph_nodes.emplace_back(c.entry->name, std::string(c.entry->kind->name),
+                               c.values.has("scenario") ? c.values.text("scenario") : "");
+    }
+    check_inputs_written(out.file, graph_nodes, external_topics);
   }
 
   for (NodeSpec& n : out.nodes) {

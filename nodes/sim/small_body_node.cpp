@@ -58,8 +58,6 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
   const sim::SmallBodyScenario& scenario = setup.scenario;
   const int actions = small_body_action_count(setup);
   const shield::Shield rules = shield::Shield::embedded("small_body");
-  const bool ekf_flight = policy::small_body_flight_state(setup.mdp.observation) ==
-                          executive::SmallBodyFlightState::estimate;
   sim::SmallBodySim world(scenario);
 
   dds::install_shutdown_handlers();
@@ -291,21 +289,10 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
     info.duration_s = config.duration_s;
     world.advance(config);
     ++steps;
-    // SmallBodyEnv::step, items 4-5.
-    const sim::SmallBodyTelemetry& tm = world.telemetry();
-    info.navigation_update =
-        ekf_flight && (setup.mdp.navigation_action ? tm.navigation_measurement : true);
-    info.new_images = tm.new_images;
-    info.new_map_points = tm.new_map_points;
-    info.new_downlinked_images = tm.new_downlinked_images;
-    info.new_downlinked_map_points = tm.new_downlinked_map_points;
-    info.failure = policy::small_body_failure_cause(tm);
-    info.reward = policy::small_body_reward(info.commanded_action,
-                                            policy::small_body_reward_counts(tm), setup.mdp.reward);
+    const policy::SmallBodyStepEnd end = policy::finish_small_body_step(world, setup.mdp, info);
     last_reward = info.reward;
-    const bool terminated = info.failure != policy::SmallBodyFailureCause::none;
-    const bool truncated = !terminated && world.time_s() >= scenario.horizon_s - 1e-9;
-    done = terminated || truncated;
+    done = end.terminated || end.truncated;
+    const sim::SmallBodyTelemetry& tm = world.telemetry();
     after = tm;
     pending = true;
   };

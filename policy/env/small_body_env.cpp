@@ -148,13 +148,28 @@ std::span<const double> SmallBodyEnv::reset(std::uint64_t seed) {
 void SmallBodyEnv::catch_up_filter() {
   // Algorithm 1 over the step that ended (see the header): x̂⁻ and Φ as the flight software
   // propagated them under its own control, P⁻ by eq. 9 with Q of eq. 10, then the update when
-  // measured.
+  // measured (finish_small_body_step says when).
   const sim::SmallBodyTelemetry& tm = sim_.telemetry();
-  const double t_s = sim_.time_s();
-  ekf_.adopt_propagation(t_s, tm.flight_state, tm.flight_transition);
-  const bool measured = mdp_.navigation_action ? tm.navigation_measurement : true;
-  if (measured) ekf_.update(tm.measurement);
-  info_.navigation_update = measured;
+  ekf_.adopt_propagation(sim_.time_s(), tm.flight_state, tm.flight_transition);
+  if (info_.navigation_update) ekf_.update(tm.measurement);
+}
+
+SmallBodyStepEnd finish_small_body_step(const sim::SmallBodySim& sim, const SmallBodyMdpConfig& mdp,
+                                        SmallBodyStepInfo& info) {
+  const sim::SmallBodyTelemetry& tm = sim.telemetry();
+  info.navigation_update =
+      small_body_flight_state(mdp.observation) == executive::SmallBodyFlightState::estimate &&
+      (mdp.navigation_action ? tm.navigation_measurement : true);
+  info.new_images = tm.new_images;
+  info.new_map_points = tm.new_map_points;
+  info.new_downlinked_images = tm.new_downlinked_images;
+  info.new_downlinked_map_points = tm.new_downlinked_map_points;
+  info.failure = small_body_failure_cause(tm);
+  info.reward = small_body_reward(info.commanded_action, small_body_reward_counts(tm), mdp.reward);
+  SmallBodyStepEnd end;
+  end.terminated = info.failure != SmallBodyFailureCause::none;
+  end.truncated = !end.terminated && sim.time_s() >= sim.scenario().horizon_s - 1e-9;
+  return end;
 }
 
 SmallBodyStepResult SmallBodyEnv::step(int action, std::span<const double> preference) {
@@ -192,22 +207,17 @@ SmallBodyStepResult SmallBodyEnv::step(int action, std::span<const double> prefe
   info.waypoint_changed = ex.waypoint_changed;
   info.duration_s = ex.config.duration_s;
 
-  // 3. Sim integrates the step; 4. the filter catches up.
+  // 3. Sim integrates the step; 4. the step is booked (reward eq. 18, failure eq. 19, the
+  // horizon) and the filter catches up.
   sim_.advance(ex.config);
   ++steps_;
+  const SmallBodyStepEnd end = finish_small_body_step(sim_, mdp_, info);
   if (executive_.flight_state() == executive::SmallBodyFlightState::estimate) catch_up_filter();
-
-  // 5. Reward (eq. 18), failure (eq. 19), the horizon.
+  // 5. What the agent's state is off by.
   const sim::SmallBodyTelemetry& tm = sim_.telemetry();
-  info.new_images = tm.new_images;
-  info.new_map_points = tm.new_map_points;
-  info.new_downlinked_images = tm.new_downlinked_images;
-  info.new_downlinked_map_points = tm.new_downlinked_map_points;
   info.position_error_m = (flight_state().head<3>() - tm.hill_state.head<3>()).norm();
-  info.failure = small_body_failure_cause(tm);
-  info.reward = small_body_reward(commanded, small_body_reward_counts(tm), mdp_.reward);
-  const bool terminated = info.failure != SmallBodyFailureCause::none;
-  const bool truncated = !terminated && sim_.time_s() >= sim_.scenario().horizon_s - 1e-9;
+  const bool terminated = end.terminated;
+  const bool truncated = end.truncated;
   done_ = terminated || truncated;
 
   build_observation();

@@ -103,6 +103,19 @@ struct SmallBodyStepResult {
   const SmallBodyStepInfo* info = nullptr;
 };
 
+struct SmallBodyStepEnd {
+  bool terminated = false;
+  bool truncated = false;
+};
+
+/// The end of decision step k, once the sim has flown it (the request, shield and executive fields
+/// of `info` already filled): whether the filter ingests the boundary's measurement (every
+/// boundary, or with the navigation action only after a navigation step), the science the step
+/// collected and downlinked, failure (eq. 19), reward (eq. 18) and the 7-day horizon. The
+/// environment and the sim node both call it: the step is booked once.
+SmallBodyStepEnd finish_small_body_step(const sim::SmallBodySim& sim, const SmallBodyMdpConfig& mdp,
+                                        SmallBodyStepInfo& info);
+
 struct SmallBodyEnvOptions {
   bool shield_enabled = true;
 };

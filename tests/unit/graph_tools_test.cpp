@@ -10,7 +10,8 @@
 //     implies, `corvus bag info` agrees, and `corvus bag play` into a fresh `corvus bag record` on
 //     another domain reproduces the state streams byte for byte, in order.
 //
-//   - the step readers every node's writers wait for before step 0 (nodes/graph/step_readers.hpp)
+//   - the scenario topology (sim/scenarios/topology.hpp): every topic's readers and writers, which
+//     the step writers wait for before step 0 (nodes/graph/step_readers.hpp)
 //     are the readers the running graph of each scenario has, as discovery reports them.
 //
 // The references are the scenario (steps, decision step), the pace given, this test's own readers
@@ -373,12 +374,14 @@ TEST(GraphTools, LateJoinersGetTheScheduleAndTheLatestConfiguration) {
       static_cast<long long>(latest_before), static_cast<long long>(step_after));
 }
 
-// The readers each step writer waits for before step 0 (step_readers.hpp) against the readers of
-// the launched graph, found by discovery once step 1 has begun (every node has created all its
-// readers by then). A missing row entry lets step 0 start with a reader its writer does not know,
-// which loses step 0's sample (VOLATILE); an extra one would stall the start.
-void expect_step_readers_of_running_graph(const std::string& scenario, const fs::path& launch_file,
-                                          const char* pace, int domain) {
+// The scenario's topology (sim/scenarios/topology.hpp) against the launched graph, found by
+// discovery once step 1 has begun (every node has created all its endpoints by then): for every
+// topic of the graph, the participants that read it and those that write it. The step writers wait
+// for the topology's readers before step 0 (step_readers.hpp): a reader missing from the topology
+// lets step 0 start with a reader its writer does not know, which loses step 0's sample
+// (VOLATILE); an extra one would stall the start.
+void expect_topology_of_running_graph(const std::string& scenario, const fs::path& launch_file,
+                                      const char* pace, int domain) {
   TempDir dir("corvus_graph_tools_");
   Watcher watcher(domain);
   const ct::Graph discovery(domain, "graph_tools_discovery");
@@ -386,39 +389,64 @@ void expect_step_readers_of_running_graph(const std::string& scenario, const fs:
                               (dir.path / "summary.json").string()},
                              domain, dir.path, "launch");
   ASSERT_TRUE(watcher.wait_for_step(1, 30s)) << launch->err();
-  discovery.settle(500ms, 500ms, 5s);
-  const auto& table = scenario == "small_body" ? corvus::graph::kSmallBodyStepReaders
-                                               : corvus::graph::kEarthImagingStepReaders;
-  for (const corvus::graph::StepReaders& row : table) {
-    std::vector<std::string> expected;
-    for (const std::string_view node : row.nodes) {
-      if (!node.empty()) expected.emplace_back(node);
+  const corvus::sim::Topology& topology = corvus::sim::scenario_topology(scenario);
+  // Discovery of a third participant (this one) can lag the graph's own on a loaded machine: wait
+  // (bounded) until every participant of the topology has announced its endpoints.
+  const auto everyone_announced = [&] {
+    for (const corvus::sim::Participant& p : topology.participants) {
+      bool seen = false;
+      for (const corvus::dds::TopicInfo& info : corvus::dds::all_topics) {
+        for (const ct::Endpoint& e : discovery.endpoints("rt" + std::string(info.name)))
+          seen = seen || e.node == p.name;
+      }
+      if (!seen) return false;
     }
-    std::vector<std::string> found;
-    for (const ct::Endpoint& e : discovery.endpoints("rt" + std::string(row.topic))) {
-      if (e.kind == ct::Endpoint::Kind::subscription && e.node != "graph_tools_watcher")
-        found.push_back(e.node);
+    return true;
+  };
+  const auto announced_by = std::chrono::steady_clock::now() + 15s;
+  do {
+    discovery.settle(500ms, 500ms, 5s);
+  } while (!everyone_announced() && std::chrono::steady_clock::now() < announced_by);
+  int topics = 0;
+  for (const corvus::dds::TopicInfo& info : corvus::dds::all_topics) {
+    if (info.name == corvus::dds::topics::health_heartbeat.info.name) continue;
+    ++topics;
+    for (const auto kind : {ct::Endpoint::Kind::subscription, ct::Endpoint::Kind::publisher}) {
+      const bool reading = kind == ct::Endpoint::Kind::subscription;
+      std::vector<std::string> expected;
+      for (const std::string_view node :
+           reading ? topology.readers(info.name) : topology.writers(info.name))
+        expected.emplace_back(node);
+      std::vector<std::string> found;
+      for (const ct::Endpoint& e : discovery.endpoints("rt" + std::string(info.name))) {
+        if (e.kind == kind && e.node != "graph_tools_watcher") found.push_back(e.node);
+      }
+      std::sort(expected.begin(), expected.end());
+      std::sort(found.begin(), found.end());
+      EXPECT_EQ(found, expected) << scenario << " " << info.name
+                                 << (reading ? " readers" : " writers");
+      if (reading) {
+        EXPECT_EQ(corvus::graph::step_reader_count(scenario, info.name),
+                  static_cast<int>(expected.size()));
+      }
     }
-    std::sort(expected.begin(), expected.end());
-    std::sort(found.begin(), found.end());
-    EXPECT_EQ(found, expected) << scenario << " " << row.topic;
-    EXPECT_EQ(row.count(), static_cast<int>(expected.size()));
   }
+  EXPECT_EQ(topics, 12);
   EXPECT_FALSE(watcher.done()) << "the mission ended before discovery was read";
   launch->interrupt();  // the launch stops its nodes on SIGINT
   (void)launch->wait(20s);
   EXPECT_FALSE(launch->timed_out()) << launch->err();
 }
 
-TEST(GraphTools, StepReadersAreTheReadersOfTheRunningEarthImagingGraph) {
-  expect_step_readers_of_running_graph("earth_imaging", kLaunchFile, "1800",
-                                       kEarthImagingReadersDomain);
+TEST(GraphTools, TopologyIsTheReadersAndWritersOfTheRunningEarthImagingGraph) {
+  expect_topology_of_running_graph("earth_imaging", kLaunchFile, "1800",
+                                   kEarthImagingReadersDomain);
 }
 
-TEST(GraphTools, StepReadersAreTheReadersOfTheRunningSmallBodyGraph) {
-  expect_step_readers_of_running_graph(
-      "small_body", fs::path(CORVUS_SOURCE_DIR) / "launch_configs/small_body.yaml", "2000",
-      kSmallBodyReadersDomain);
+TEST(GraphTools, TopologyIsTheReadersAndWritersOfTheRunningSmallBodyGraph) {
+  expect_topology_of_running_graph("small_body",
+                                   fs::path(CORVUS_SOURCE_DIR) / "launch_configs/small_body.yaml",
+                                   "2000", kSmallBodyReadersDomain);
 }
 
 TEST(GraphTools, RecordedMissionHasEveryTopicAndReplaysByteForByte) {

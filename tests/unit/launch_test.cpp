@@ -548,8 +548,13 @@ class LaunchFileTest : public ::testing::Test {
   TempDir dir_;
 };
 
+// A navigation node alone: its inputs come from outside the launch.
+const char* const kNavInputs =
+    "external_topics: [/sim/clock, /sim/measurement, /sim/resources, /sim/science, /sim/truth]\n";
+
 const char* const kDemo = R"(launch: demo
 domain_id: 17
+external_topics: [/fsw/config, /nav/estimate]
 parameters: {scenario: earth_imaging}
 nodes:
   sim:
@@ -646,6 +651,7 @@ TEST_F(LaunchFileTest, RelativePathsResolveAgainstTheLaunchFileNotTheWorkingDire
   write_file(dir_.path() / "launch" / "profiles" / "multi.xml", "<profiles/>");
   const std::string file = write_launch(R"(launch: rel
 profile: profiles/multi.xml
+external_topics: [/sim/clock, /nav/estimate]
 nodes:
   policy: {node: policy, parameters: {scenario: earth_imaging, policy: ../policies/p.yaml}}
 )");
@@ -734,7 +740,9 @@ TEST_F(LaunchFileTest, SetOverridesTheFile) {
 // The sim starts step 0 once its peers report running: by default every other corvus node of the
 // launch (a `process` node has no heartbeat); a launch file may name fewer.
 TEST_F(LaunchFileTest, TheSimWaitsForEveryOtherCorvusNodeUnlessTheFileNamesItsPeers) {
-  const std::string head = "launch: peers\nparameters: {scenario: earth_imaging}\nnodes:\n";
+  const std::string head =
+      "launch: peers\nparameters: {scenario: earth_imaging}\n"
+      "external_topics: [/fsw/config, /policy/request]\nnodes:\n";
   const std::string others =
       "  nav: {node: nav}\n  shield: {node: shield}\n"
       "  rogue: {node: process, parameters: {command: [sh, -c, 'exit 0']}}\n";
@@ -753,6 +761,54 @@ TEST_F(LaunchFileTest, TheSimWaitsForEveryOtherCorvusNodeUnlessTheFileNamesItsPe
   EXPECT_EQ(std::count_if(alone.begin(), alone.end(),
                           [](const std::string& p) { return p.starts_with("peers="); }),
             0);
+}
+
+// The scenario's topology (sim/scenarios/topology.hpp): a launch whose nodes leave an input
+// unwritten is refused before anything starts, naming the node and the topic, unless the file
+// declares the topic written from outside the launch. The shipped launch files are whole graphs.
+TEST_F(LaunchFileTest, AnInputNoNodeWritesIsRefusedUnlessDeclaredExternal) {
+  const std::string f = dir_.str("launch/g.yaml");
+  const std::string whole =
+      "  ground: {node: ground}\n  executive: {node: executive}\n  shield: {node: shield}\n"
+      "  policy: {node: policy, parameters: {policy: ../policies/p.yaml}}\n"
+      "  nav: {node: nav}\n  sim: {node: sim, parameters: {seed: 1}}\n";
+  const auto error_of = [&](const std::string& text) {
+    try {
+      (void)load_launch_description(write_launch(text, "g.yaml"), options());
+    } catch (const config::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  for (const char* scenario : {"earth_imaging", "small_body"}) {
+    const std::string head =
+        "launch: g\nparameters: {scenario: " + std::string(scenario) + "}\nnodes:\n";
+    EXPECT_EQ(error_of(head + whole), "accepted") << scenario;
+    // Without the shield nobody writes the executive's /shield/command.
+    std::string no_shield = whole;
+    no_shield.erase(no_shield.find("  shield:"), std::string("  shield: {node: shield}\n").size());
+    EXPECT_EQ(error_of(head + no_shield),
+              f + ": nodes.executive: reads /shield/command, which no node of this launch writes "
+                  "(add its writer, the shield node, or list the topic in external_topics)")
+        << scenario;
+    EXPECT_EQ(error_of("launch: g\nparameters: {scenario: " + std::string(scenario) +
+                       "}\nexternal_topics: [/shield/command]\nnodes:\n" + no_shield),
+              "accepted")
+        << scenario;
+  }
+  // small_body's policy needs the ground's schedule; earth_imaging's does not read it.
+  std::string no_ground = whole;
+  no_ground.erase(0, std::string("  ground: {node: ground}\n").size());
+  EXPECT_EQ(
+      error_of("launch: g\nparameters: {scenario: small_body}\nnodes:\n" + no_ground),
+      f + ": nodes.policy: reads /ground/schedule, which no node of this launch writes (add its "
+          "writer, the ground node, or list the topic in external_topics)");
+  EXPECT_EQ(error_of("launch: g\nparameters: {scenario: earth_imaging}\nnodes:\n" + no_ground),
+            "accepted");
+  EXPECT_EQ(error_of("launch: g\nparameters: {scenario: earth_imaging}\n"
+                     "external_topics: [/sim/clok]\nnodes:\n" +
+                     whole),
+            f + ": external_topics: unknown topic '/sim/clok'");
 }
 
 TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
@@ -934,8 +990,10 @@ TEST_F(LaunchFileTest, DomainIdComesFromTheFileElseTheEnvironment) {
   LaunchOptions o = options();
   o.environment_domain_id = "9";
   EXPECT_EQ(load_launch_description(write_launch(kDemo), o).domain_id, 17);
-  const std::string no_domain = write_launch(
-      "launch: x\nnodes:\n  n: {node: nav, parameters: {scenario: earth_imaging}}\n", "nd.yaml");
+  const std::string no_domain =
+      write_launch("launch: x\n" + std::string(kNavInputs) +
+                       "nodes:\n  n: {node: nav, parameters: {scenario: earth_imaging}}\n",
+                   "nd.yaml");
   EXPECT_EQ(load_launch_description(no_domain, o).domain_id, 9);
   EXPECT_EQ(load_launch_description(no_domain, options()).domain_id, 0);
 }
@@ -1037,6 +1095,7 @@ TEST_F(LaunchFileTest, ALaunchOfFakeNodesWritesTheSummaryAndTheReport) {
   const std::string file = write_launch(R"(launch: e2e
 domain_id: 21
 parameters: {scenario: earth_imaging}
+external_topics: [/fsw/config, /nav/estimate]
 shutdown: {sigint_grace_s: 1, sigterm_grace_s: 1}
 nodes:
   sim: {node: sim, parameters: {seed: 1}, on_exit: shutdown}

@@ -1,0 +1,118 @@
+#include "nodes/nav/nav_components.hpp"
+
+#include "nodes/graph/node_runtime.hpp"
+#include "policy/env/small_body_env.hpp"
+#include "sim/config/yaml_config.hpp"
+#include "sim/random.hpp"
+#include "sim/time.hpp"
+
+namespace corvus::nav {
+
+EarthImagingNavComponent::EarthImagingNavComponent(const launch::ParameterSet& p) {
+  // earth_imaging's observation needs no estimator; the EKF is small_body's.
+  if (p.text("mode") != "truth" && p.text("mode") != "auto")
+    throw config::ConfigError("corvus-nav --param: mode: '" + p.text("mode") +
+                              "' is the small_body estimator; earth_imaging flies truth");
+}
+
+graph::StepOutcome EarthImagingNavComponent::step(std::int64_t, const Inputs& in, Out& out,
+                                                  graph::NodeLog&) {
+  auto& estimate = graph::outbox<msg::Estimate>(out);
+  graph::fill_truth_estimate(*in.get<msg::Measurement>(), *in.get<msg::Resources>(),
+                             *in.get<msg::Science>(), *in.get<msg::Truth>(), estimate.msg);
+  estimate.send = true;
+  return {estimate.msg.header().sim_time_ns()};
+}
+
+namespace {
+std::string served_mode(const launch::ParameterSet& p, const policy::SmallBodySetup& setup) {
+  const policy::SmallBodyObservationVariant variant = setup.mdp.observation;
+  const std::string expected(policy::small_body_navigation_mode(variant));
+  const std::string mode = p.text("mode") == "auto" ? expected : p.text("mode");
+  if (mode != expected)
+    throw config::ConfigError("corvus-nav --param: mode: '" + mode + "' does not serve the '" +
+                              std::string(policy::small_body_observation_variant_name(variant)) +
+                              "' observation (mdp.observation); it needs mode: " + expected);
+  return mode;
+}
+}  // namespace
+
+SmallBodyNavComponent::SmallBodyNavComponent(const launch::ParameterSet& p)
+    : setup_(graph::load_small_body_setup(p)),
+      flight_(policy::small_body_flight_state(setup_.mdp.observation)),
+      mode_(served_mode(p, setup_)),
+      every_boundary_(!setup_.mdp.navigation_action),
+      model_(setup_.scenario),
+      ekf_(model_.dynamics(), policy::small_body_ekf_parameters(setup_)),
+      p0_(initial_covariance()),
+      measurement_covariance_(ekf_.parameters().measurement_noise) {}
+
+void SmallBodyNavComponent::on_clock(const msg::Clock& c) {
+  if (have_seed_) return;
+  seed_ = c.episode_seed();
+  have_seed_ = true;
+}
+
+bool SmallBodyNavComponent::ready(const Inputs& in, std::int64_t k) const {
+  // The truth is read for the truth pass-through and for the filter's start at step 0 only.
+  const bool need_truth =
+      flight_ == executive::SmallBodyFlightState::truth || (!initialized_ && k == 0);
+  return in.get<msg::Measurement>() != nullptr &&
+         (!need_truth || in.get<msg::Truth>() != nullptr) && have_seed_;
+}
+
+graph::StepOutcome SmallBodyNavComponent::step(std::int64_t k, const Inputs& in, Out& out,
+                                               graph::NodeLog& log) {
+  const msg::Measurement& m = *in.get<msg::Measurement>();
+  const double t_s = sim::ns_to_seconds(m.header().sim_time_ns());
+  msg::Estimate& estimate = graph::outbox<msg::Estimate>(out).msg;
+  switch (flight_) {
+    case executive::SmallBodyFlightState::truth:
+      graph::fill_small_body_estimate(m.header(), msg::ESTIMATE_TRUTH, k,
+                                      graph::truth_hill_state(*in.get<msg::Truth>()), p0_,
+                                      estimate);
+      break;
+    case executive::SmallBodyFlightState::measurement:
+      graph::fill_small_body_estimate(m.header(), msg::ESTIMATE_UPDATED, k,
+                                      graph::measured_hill_state(m), measurement_covariance_,
+                                      estimate);
+      break;
+    case executive::SmallBodyFlightState::estimate: {
+      std::uint8_t kind = msg::ESTIMATE_PROPAGATED;
+      std::int64_t used = -1;
+      if (!initialized_ && k == 0) {
+        // The episode's start: Algorithm 1 line 1 with the Sec. II.E initial error, from the
+        // stream of the episode seed the environment's reset draws it from.
+        sim::Random rng(
+            sim::derive_stream_seed(seed_, policy::small_body_ekf_initial_error_stream));
+        ekf_.initialize(
+            t_s, perturbed_initial_estimate(graph::truth_hill_state(*in.get<msg::Truth>()), rng),
+            p0_);
+      } else if (!initialized_) {
+        ekf_.initialize(t_s, graph::measured_hill_state(m), p0_);
+        kind = msg::ESTIMATE_UPDATED;
+        used = k;
+        log.info("joined at step " + std::to_string(k) +
+                 ": the filter re-initialised from that step's measurement with P0");
+      } else {
+        // Algorithm 1 over the step that ended: x̂⁻ and Φ as the flight software propagated
+        // them, P⁻ by eq. 9, then the update when measured (eqs. 11-14).
+        ekf_.adopt_propagation(t_s, graph::propagated_hill_state(m),
+                               graph::propagated_transition(m));
+        if (every_boundary_ || m.navigation_mode()) {
+          ekf_.update(graph::measured_hill_state(m));
+          kind = msg::ESTIMATE_UPDATED;
+          used = k;
+        }
+      }
+      initialized_ = true;
+      graph::fill_small_body_estimate(m.header(), kind, used, ekf_.state(), ekf_.covariance(),
+                                      estimate);
+      break;
+    }
+  }
+  graph::outbox<msg::Estimate>(out).send = true;
+  return {m.header().sim_time_ns()};
+}
+
+}  // namespace corvus::nav

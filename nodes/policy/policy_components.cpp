@@ -1,0 +1,122 @@
+#include "nodes/policy/policy_components.hpp"
+
+#include <chrono>
+#include <filesystem>
+#include <vector>
+
+#include "nodes/graph/small_body_nodes.hpp"
+#include "policy/env/earth_imaging_env.hpp"
+#include "policy/env/earth_imaging_setup.hpp"
+#include "sim/time.hpp"
+
+namespace corvus::policy {
+namespace {
+
+std::vector<std::string> strings_of(std::span<const std::string_view> names) {
+  return {names.begin(), names.end()};
+}
+
+/// Runs the network on `observation` and fills the request of step k.
+void fill_request(std::int64_t k, std::int64_t sim_time_ns, std::span<const double> observation,
+                  int actions, bool deterministic, PolicyRunner& runner, sim::Random& rng,
+                  const std::string& policy_name, msg::Request& request) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const PolicyInference::Output out =
+      runner.act(observation, deterministic, deterministic ? nullptr : &rng);
+  const auto inference_ns =
+      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - t0)
+          .count();
+  request.header().step(k);
+  request.header().sim_time_ns(sim_time_ns);
+  request.action_kind(msg::ACTION_MODE);
+  request.policy() = policy_name.c_str();
+  request.estimate_step(k);
+  request.mode(out.discrete);
+  request.probabilities().resize(static_cast<std::size_t>(actions));
+  for (int a = 0; a < actions; ++a)
+    request.probabilities()[static_cast<std::size_t>(a)] = out.probabilities[a];
+  request.value(out.value);
+  request.inference_time_ns(inference_ns);
+}
+
+}  // namespace
+
+EarthImagingPolicyComponent::EarthImagingPolicyComponent(const launch::ParameterSet& p)
+    : deterministic_(p.boolean("deterministic")),
+      scales_(earth_imaging_observation_scales(graph::load_scenario(p))),
+      runner_(p.text("policy"), "earth_imaging", strings_of(earth_imaging_observation_names),
+              strings_of(earth_imaging_action_names), ActionHead::categorical),
+      policy_name_(std::filesystem::path(p.text("policy")).filename().string()) {}
+
+void EarthImagingPolicyComponent::on_clock(const msg::Clock& c) {
+  if (seeded_) return;
+  rng_.reseed(c.episode_seed() ^ kSampleStreamSalt);
+  seeded_ = true;
+}
+
+graph::StepOutcome EarthImagingPolicyComponent::step(std::int64_t k, const Inputs& in, Out& out,
+                                                     graph::NodeLog&) {
+  const msg::Estimate& e = *in.get<msg::Estimate>();
+  EarthImagingObservationInputs obs;
+  for (int i = 0; i < 3; ++i) {
+    obs.sez_position_m[i] = e.target().sez_position_m()[i];
+    obs.sez_velocity_m_s[i] = e.target().sez_velocity_m_s()[i];
+  }
+  obs.attitude_error_norm = e.attitude_error_norm();
+  obs.body_rate_norm_rad_s = e.body_rate_norm_rad_s();
+  obs.max_wheel_speed_fraction = e.max_wheel_speed_fraction();
+  obs.charge_fraction = e.charge_fraction();
+  obs.time_since_image_a_s = e.time_since_capture_s()[0];
+  obs.time_since_image_b_s = e.time_since_capture_s()[1];
+  build_earth_imaging_observation(obs, scales_, observation_);
+  auto& request = graph::outbox<msg::Request>(out);
+  fill_request(k, e.header().sim_time_ns(), observation_, graph::kEarthImagingModes, deterministic_,
+               runner_, rng_, policy_name_, request.msg);
+  request.send = true;
+  return {e.header().sim_time_ns()};
+}
+
+SmallBodyPolicyComponent::SmallBodyPolicyComponent(const launch::ParameterSet& p)
+    : setup_(graph::load_small_body_setup(p)),
+      actions_(graph::small_body_action_count(setup_)),
+      deterministic_(p.boolean("deterministic")),
+      scales_(small_body_observation_scales(setup_.scenario)),
+      runner_(p.text("policy"), "small_body",
+              strings_of(small_body_observation_names(setup_.mdp.observation)),
+              small_body_action_names(setup_.mdp.navigation_action), ActionHead::categorical),
+      policy_name_(std::filesystem::path(p.text("policy")).filename().string()),
+      schedule_(setup_.scenario.dsn_schedule) {}
+
+void SmallBodyPolicyComponent::on_clock(const msg::Clock& c) {
+  if (seeded_) return;
+  rng_.reseed(c.episode_seed() ^ kSampleStreamSalt);
+  seeded_ = true;
+}
+
+void SmallBodyPolicyComponent::on_latched(const msg::Schedule& m, graph::NodeLog& log) {
+  schedule_.set_windows(graph::schedule_windows(m));
+  if (!have_schedule_ || m.revision() != revision_)
+    log.info("schedule revision " + std::to_string(m.revision()) + ": " +
+             std::to_string(m.windows().size()) + " window(s), " +
+             std::to_string(m.outages_applied()) + " outage(s) in force");
+  revision_ = m.revision();
+  have_schedule_ = true;
+}
+
+graph::StepOutcome SmallBodyPolicyComponent::step(std::int64_t k, const Inputs& in, Out& out,
+                                                  graph::NodeLog&) {
+  const msg::Science& science = *in.get<msg::Science>();
+  const std::int64_t t_ns = science.header().sim_time_ns();
+  const SmallBodyObservationInputs obs = graph::small_body_observation_inputs(
+      *in.get<msg::Estimate>(), science, *in.get<msg::Resources>(),
+      schedule_.ground_station_indicator(sim::ns_to_seconds(t_ns)));
+  const std::span<double> o(observation_.data(),
+                            small_body_observation_size(setup_.mdp.observation));
+  build_small_body_observation(obs, scales_, setup_.mdp.observation, o);
+  auto& request = graph::outbox<msg::Request>(out);
+  fill_request(k, t_ns, o, actions_, deterministic_, runner_, rng_, policy_name_, request.msg);
+  request.send = true;
+  return {t_ns};
+}
+
+}  // namespace corvus::policy

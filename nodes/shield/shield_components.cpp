@@ -1,0 +1,110 @@
+#include "nodes/shield/shield_components.hpp"
+
+#include <stdexcept>
+
+#include "nodes/graph/small_body_nodes.hpp"
+#include "nodes/graph/step_io.hpp"
+#include "policy/env/earth_imaging_env.hpp"
+#include "sim/config/yaml_config.hpp"
+#include "sim/time.hpp"
+
+namespace corvus::shield {
+namespace {
+
+/// /shield/command k, and the /shield/event of an override.
+graph::StepOutcome emit_verdict(std::int64_t k, const msg::Request& request,
+                                const graph::ShieldVerdict& verdict, const Shield& safety,
+                                const Telemetry& tm,
+                                graph::Outboxes<msg::Command, msg::ShieldEvent>& out) {
+  auto& command = graph::outbox<msg::Command>(out);
+  auto& event = graph::outbox<msg::ShieldEvent>(out);
+  command.send = true;
+  event.send = graph::fill_shield_verdict(k, request.header().sim_time_ns(), verdict, safety,
+                                          tm.view(), command.msg, event.msg);
+  return {request.header().sim_time_ns()};
+}
+
+}  // namespace
+
+EarthImagingShieldComponent::EarthImagingShieldComponent(const launch::ParameterSet& p)
+    : enabled_(p.boolean("enabled")),
+      safety_(p.has("spec") ? Shield::from_file(p.text("spec")) : Shield::embedded(scenario)),
+      telemetry_(safety_) {
+  if (safety_.action_count() != graph::kEarthImagingModes)
+    throw config::ConfigError("corvus-shield --param: spec: declares " +
+                              std::to_string(safety_.action_count()) + " actions, expected 4");
+  for (int a = 0; a < graph::kEarthImagingModes; ++a) {
+    if (safety_.action_name(a) != policy::earth_imaging_action_names[a])
+      throw config::ConfigError("corvus-shield --param: spec: action " + std::to_string(a) +
+                                " is '" + safety_.action_name(a) + "', expected '" +
+                                std::string(policy::earth_imaging_action_names[a]) + "'");
+  }
+}
+
+graph::StepOutcome EarthImagingShieldComponent::step(std::int64_t k, const Inputs& in, Out& out,
+                                                     graph::NodeLog&) {
+  const msg::Request& request = *in.get<msg::Request>();
+  const msg::Resources& resources = *in.get<msg::Resources>();
+  const msg::Estimate& estimate = *in.get<msg::Estimate>();
+  const int requested = request.mode();
+  Shield::Decision d{requested, false, -1, requested};
+  Telemetry tm;
+  std::uint32_t allowed = (1u << graph::kEarthImagingModes) - 1;
+  if (enabled_) {
+    tm = telemetry_.make(resources.charge_fraction(), resources.max_wheel_speed_fraction(),
+                         resources.wheel_speed_norm_fraction(), estimate.body_rate_norm_rad_s());
+    d = safety_.filter(requested, request.probabilities(), tm);
+    allowed = safety_.allowed_mask(d.state);
+  }
+  return emit_verdict(k, request,
+                      {requested, d.action, d.overridden, enabled_ ? d.state : -1, allowed},
+                      safety_, tm, out);
+}
+
+SmallBodyShieldComponent::SmallBodyShieldComponent(const launch::ParameterSet& p)
+    : setup_(graph::load_small_body_setup(p)),
+      actions_(graph::small_body_action_count(setup_)),
+      enabled_(p.boolean("enabled")),
+      safety_(p.has("spec") ? Shield::from_file(p.text("spec")) : Shield::embedded(scenario)),
+      telemetry_(safety_),
+      scales_(policy::small_body_observation_scales(setup_.scenario)),
+      uses_filter_(policy::small_body_observation_uses_ekf(setup_.mdp.observation)) {
+  try {
+    check_small_body_spec(safety_, policy::small_body_action_names(setup_.mdp.navigation_action));
+  } catch (const std::invalid_argument& e) {
+    throw config::ConfigError(std::string("corvus-shield --param: spec: ") + e.what());
+  }
+}
+
+graph::StepOutcome SmallBodyShieldComponent::step(std::int64_t k, const Inputs& in, Out& out,
+                                                  graph::NodeLog&) {
+  const msg::Request& request = *in.get<msg::Request>();
+  const msg::Resources& resources = *in.get<msg::Resources>();
+  const msg::Science& science = *in.get<msg::Science>();
+  const msg::Estimate& estimate = *in.get<msg::Estimate>();
+  const int requested = request.mode();
+  const std::uint32_t all_allowed = (1u << actions_) - 1;
+  SmallBodyShieldDecision d{requested, false, -1};
+  Telemetry tm;
+  std::uint32_t allowed = all_allowed;
+  if (enabled_) {
+    const msg::SmallBodyScience& s = science.small_body();
+    const SmallBodyShieldState state = small_body_shield_state(
+        resources.charge_fraction(), s.buffer_fraction(), s.delta_v_used_m_s(),
+        scales_.delta_v_budget_m_s, graph::vector3(estimate.position_m()), scales_.radius_m,
+        sim::small_body::waypoint_from_flat_index(s.waypoint()), s.waypoint_change_time_s(),
+        setup_.scenario.waypoint_change_interval_s,
+        sim::ns_to_seconds(science.header().sim_time_ns()),
+        uses_filter_ ? small_body_position_sigma_m(graph::estimate_covariance_diagonal(estimate))
+                     : 0.0);
+    tm = telemetry_.make(state);
+    d = filter_small_body_request(safety_, requested, actions_, request.probabilities(), tm,
+                                  ranking_);
+    allowed = safety_.allowed_mask(d.state) & all_allowed;
+  }
+  return emit_verdict(k, request,
+                      {requested, d.action, d.overridden, enabled_ ? d.state : -1, allowed},
+                      safety_, tm, out);
+}
+
+}  // namespace corvus::shield
