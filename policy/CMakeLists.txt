@@ -5,8 +5,7 @@ file(GLOB_RECURSE CORVUS_ENV_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DI
 file(GLOB CORVUS_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cpp)
 add_library(corvus_env STATIC ${CORVUS_ENV_SOURCES})
 target_include_directories(corvus_env PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(corvus_env PUBLIC corvus_sim corvus_shield corvus_executive corvus_nav
-                      corvus_version)
+target_link_libraries(corvus_env PUBLIC corvus_sim corvus_shield corvus_executive corvus_nav)
 
 # Evaluation of policies on the in-process environments (`corvus eval`).
 add_library(corvus_eval STATIC ${CORVUS_EVAL_SOURCES})

@@ -65,7 +65,7 @@
 #include <utility>
 #include <vector>
 
-#include "nodes/corvus/output_file.hpp"
+#include "sim/base/atomic_file.hpp"
 #include "sim/config/yaml_config.hpp"
 
 namespace corvus::policy {
@@ -704,7 +704,7 @@ void save_policy_file(const PolicyFile& policy, const std::string& path) {
         path + ": " + *field +
         ": would not read back exactly (not saved; is a string valid UTF-8?)");
   }
-  cli::write_file_atomically(path, text);
+  write_file_atomically(path, text);
 }
 
 PolicyFile load_policy_file(const std::string& path) {

@@ -9,11 +9,11 @@
 #include <vector>
 
 #include "nodes/corvus/commands.hpp"
-#include "nodes/corvus/output_file.hpp"
 #include "nodes/corvus/tool_verb.hpp"
 #include "nodes/dds/shutdown.hpp"
 #include "nodes/tools/bag.hpp"
 #include "nodes/tools/raw_endpoint.hpp"
+#include "sim/base/atomic_file.hpp"
 
 namespace corvus::cli {
 namespace {

@@ -7,11 +7,11 @@
 #include <vector>
 
 #include "nodes/corvus/commands.hpp"
-#include "nodes/corvus/output_file.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
 #include "policy/eval/network_policy.hpp"
 #include "policy/eval/small_body_eval.hpp"
 #include "policy/policy_file.hpp"
+#include "sim/base/atomic_file.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
 

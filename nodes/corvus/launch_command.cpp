@@ -13,11 +13,11 @@
 #include <vector>
 
 #include "nodes/corvus/commands.hpp"
-#include "nodes/corvus/output_file.hpp"
 #include "nodes/launch/launch_file.hpp"
 #include "nodes/launch/launch_report.hpp"
 #include "nodes/launch/signal_pipe.hpp"
 #include "nodes/launch/supervisor.hpp"
+#include "sim/base/atomic_file.hpp"
 
 namespace corvus::cli {
 namespace {

@@ -21,6 +21,7 @@
 #include "policy/env/training_env.hpp"
 #include "policy/ppo/train_config.hpp"
 #include "policy/ppo/trainer.hpp"
+#include "sim/base/code_version.hpp"
 #include "sim/config/yaml_config.hpp"
 
 namespace corvus::cli {
@@ -133,7 +134,7 @@ Command add_train_command(CLI::App& app) {
     options.checkpoint_path = checkpoint;
     options.resume_path = opts->resume;
     options.log_path = opts->log;
-    options.code_version = policy::build_code_version();
+    options.code_version = build_code_version();
     options.stop = &interrupt_requested;
     const policy::TrainingEnvFactory factory = [&config](int) {
       return policy::make_training_env(config.scenario, config.scenario_overrides, config.shield);

@@ -17,7 +17,6 @@
 #include <thread>
 #include <vector>
 
-#include "nodes/corvus/output_file.hpp"
 #include "nodes/dds/heartbeat.hpp"
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/shutdown.hpp"
@@ -33,6 +32,7 @@
 #include "policy/env/earth_imaging_env.hpp"
 #include "policy/env/earth_imaging_setup.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
+#include "sim/base/atomic_file.hpp"
 #include "sim/config/yaml_config.hpp"
 
 namespace corvus {
@@ -324,7 +324,7 @@ int run_sim(const launch::NodeArguments& args, graph::NodeLog& log) {
                 static_cast<unsigned long long>(world.trajectory_hash()));
   log.info(line);
   if (!summary.empty()) {
-    cli::write_file_atomically(
+    write_file_atomically(
         summary, graph::summary_with_graph(policy::earth_imaging_eval_json(result), stats));
     log.info("wrote " + summary);
   }

@@ -22,7 +22,6 @@
 #include <thread>
 #include <vector>
 
-#include "nodes/corvus/output_file.hpp"
 #include "nodes/dds/heartbeat.hpp"
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/shutdown.hpp"
@@ -36,6 +35,7 @@
 #include "nodes/graph/step_readers.hpp"
 #include "policy/env/small_body_env.hpp"
 #include "policy/eval/small_body_eval.hpp"
+#include "sim/base/atomic_file.hpp"
 #include "sim/config/yaml_config.hpp"
 
 namespace corvus::graph {
@@ -426,8 +426,8 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
                 static_cast<unsigned long long>(world.trajectory_hash()));
   log.info(line);
   if (!summary.empty()) {
-    cli::write_file_atomically(summary,
-                               summary_with_graph(policy::small_body_eval_json(result), stats));
+    write_file_atomically(summary,
+                          summary_with_graph(policy::small_body_eval_json(result), stats));
     log.info("wrote " + summary);
   }
   heartbeat.set_state(msg::NODE_STOPPING, "episode done");

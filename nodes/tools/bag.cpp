@@ -19,12 +19,12 @@
 #include <thread>
 #include <utility>
 
-#include "nodes/corvus/output_file.hpp"
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/topics.hpp"
 #include "nodes/tools/graph.hpp"
 #include "nodes/tools/raw_endpoint.hpp"
 #include "nodes/tools/sqlite.hpp"
+#include "sim/base/atomic_file.hpp"
 
 namespace corvus::tools {
 
@@ -514,7 +514,7 @@ BagSummary record_bag(const RecordOptions& options, const StopFn& stop) {
   db.reset();
 
   BagSummary bag = read_bag(dir.string());
-  cli::write_file_atomically((dir / kMetadataFile).string(), metadata_yaml(bag));
+  write_file_atomically((dir / kMetadataFile).string(), metadata_yaml(bag));
   bag.metadata = BagSummary::Metadata::ok;
   bag.metadata_note.clear();
   return bag;

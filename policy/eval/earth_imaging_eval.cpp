@@ -1,4 +1,3 @@
-#include "policy/ppo/trainer.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
 
 #include <algorithm>
@@ -8,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "sim/base/code_version.hpp"
 #include "sim/random.hpp"
 
 namespace corvus::policy {

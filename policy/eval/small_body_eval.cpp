@@ -1,5 +1,4 @@
 #include "policy/eval/small_body_eval.hpp"
-#include "policy/ppo/trainer.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -14,6 +13,7 @@
 
 #include "policy/eval/earth_imaging_eval.hpp"  // aggregate(): mean, std, 95 % interval
 #include "policy/network/policy_runner.hpp"
+#include "sim/base/code_version.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/random.hpp"
 

@@ -61,6 +61,7 @@
 
 #include "policy/network/actor_critic.hpp"
 #include "policy/ppo/ppo.hpp"
+#include "sim/base/code_version.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/random.hpp"
 
@@ -524,10 +525,6 @@ std::string duration_text(double seconds) {
 }
 
 }  // namespace
-
-std::string build_code_version() {
-  return code_version();
-}
 
 PpoLossTerms chunked_ppo_loss_and_gradient(const ActorCritic& network,
                                            const ActorCriticParameters& params,

@@ -68,12 +68,4 @@ PpoLossTerms chunked_ppo_loss_and_gradient(const ActorCritic& network,
                                            int chunk_size, int threads,
                                            ActorCriticParameters& gradient);
 
-/// The git version this library was built from (`git describe --always --dirty` at build time).
-std::string build_code_version();
-
 }  // namespace corvus::policy
-
-namespace corvus {
-/// Defined in the build's generated/code_version.cpp (the top-level CMakeLists.txt).
-std::string code_version();
-}  // namespace corvus

@@ -1,16 +1,13 @@
-// Writes a whole file or nothing: the text goes to a temporary beside the target, then is renamed
-// over it, so an interrupted or failed run never leaves a half-written result.
-#pragma once
+#include "sim/base/atomic_file.hpp"
 
-#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
-#include <string>
+#include <system_error>
 
-namespace corvus::cli {
+namespace corvus {
 
-inline void write_file_atomically(const std::string& path, const std::string& text) {
+void write_file_atomically(const std::string& path, const std::string& text) {
   const std::filesystem::path target(path);
   const std::filesystem::path tmp = target.string() + ".tmp";
   {
@@ -32,4 +29,4 @@ inline void write_file_atomically(const std::string& path, const std::string& te
   }
 }
 
-}  // namespace corvus::cli
+}  // namespace corvus
