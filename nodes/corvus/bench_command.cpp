@@ -52,16 +52,10 @@ int run_dds_bench(const DdsBenchOptions& o) {
                              " transport choices need ids up to " + std::to_string(last) +
                              ", past " + std::to_string(dds::kMaxDomainId));
   }
-  std::vector<PingPongResult> results;
-  for (std::size_t i = 0; i < o.transports.size(); ++i) {
-    PingPongOptions po;
-    po.transports = transport_choices().at(o.transports[i]);
-    po.domain_id = o.domain_id + static_cast<int>(i);  // one domain per transport choice
-    po.round_trips = o.round_trips;
-    po.warmup = o.warmup;
-    results.push_back(run_ping_pong(po));
-  }
-  print_ping_pong(results, o.round_trips, o.warmup);
+  std::vector<dds::Transports> transports;
+  for (const std::string& name : o.transports) transports.push_back(transport_choices().at(name));
+  print_ping_pong(run_ping_pongs(transports, o.domain_id, o.round_trips, o.warmup), o.round_trips,
+                  o.warmup);
   return 0;
 }
 

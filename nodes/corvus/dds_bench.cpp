@@ -1,13 +1,9 @@
 #include "nodes/corvus/dds_bench.hpp"
 
-#include <fcntl.h>
-#include <poll.h>
 #include <signal.h>
-#include <stdlib.h>
 #include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,14 +13,11 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
-#include <string_view>
 #include <thread>
 #include <utility>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
-#include "nodes/dds/shm_cleanup.hpp"
+#include "nodes/corvus/bench_support.hpp"
 #include "nodes/dds/topics.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
 #include "nodes/launch/child_process.hpp"
@@ -33,12 +26,6 @@
 #include "policy/eval/earth_imaging_eval.hpp"
 #include "policy/eval/network_policy.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
-
-#ifndef CORVUS_SOURCE_DIR
-#error "CORVUS_SOURCE_DIR must name the source tree (nodes/corvus/CMakeLists.txt)"
-#endif
-
-extern char** environ;
 
 namespace corvus::cli {
 namespace {
@@ -89,78 +76,7 @@ msg::Estimate typical_estimate() {
   return e;
 }
 
-std::vector<std::string> environment_with(const std::vector<std::string>& overrides) {
-  std::vector<std::string> env;
-  for (char** e = environ; *e != nullptr; ++e) {
-    const std::string_view entry(*e);
-    const bool replaced = std::any_of(overrides.begin(), overrides.end(), [&](const auto& o) {
-      const std::size_t eq = o.find('=');
-      return entry.substr(0, eq + 1) == std::string_view(o).substr(0, eq + 1);
-    });
-    if (!replaced) env.emplace_back(entry);
-  }
-  env.insert(env.end(), overrides.begin(), overrides.end());
-  return env;
-}
-
-launch::UniqueFd open_for_output(const std::string& path) {
-  launch::UniqueFd fd(::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644));
-  if (!fd) throw launch::SystemError("open " + path, errno);
-  return fd;
-}
-
 }  // namespace
-
-double seconds_since(Clock::time_point t0) {
-  return std::chrono::duration<double>(Clock::now() - t0).count();
-}
-
-// Waits for `child` to exit, up to `timeout`; its status, or nullopt while it still runs.
-std::optional<launch::ExitStatus> wait_exit(launch::ChildProcess& child,
-                                            std::chrono::milliseconds timeout) {
-  const auto end = Clock::now() + timeout;
-  while (true) {
-    if (auto status = child.try_reap()) return status;
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(end - Clock::now());
-    if (left.count() <= 0) return std::nullopt;
-    pollfd p{child.pidfd(), POLLIN, 0};
-    (void)::poll(&p, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
-  }
-}
-
-// Removes the files of these domains' SHM ports that no process holds any more (left by a pong or
-// a node that was killed); never a live process's file (nodes/dds/shm_cleanup.hpp).
-void clean_domains(int first, int count) {
-  std::vector<std::string> stems;
-  for (int d = first; d < first + count; ++d) {
-    for (const std::uint32_t port : dds::shm_ports_of_domain(d))
-      stems.push_back("fastrtps_port" + std::to_string(port));
-  }
-  dds::ShmCleanupOptions o;
-  o.select = [&](std::string_view name) {
-    return std::any_of(stems.begin(), stems.end(), [&](const std::string& stem) {
-      return name.substr(0, stem.size()) == stem &&
-             (name.size() == stem.size() || name[stem.size()] == '_');
-    });
-  };
-  const dds::ShmCleanupReport report = dds::clean_stale_shm_files(o);
-  for (const std::string& e : report.errors) std::fprintf(stderr, "corvus bench: %s\n", e.c_str());
-}
-
-Percentiles percentiles(std::vector<double>& values) {
-  Percentiles p;
-  p.count = values.size();
-  if (values.empty()) return p;
-  std::sort(values.begin(), values.end());
-  const auto rank = [&](double q) {
-    const auto r = static_cast<std::size_t>(std::ceil(q * static_cast<double>(values.size())));
-    return values[std::clamp<std::size_t>(r, 1, values.size()) - 1];
-  };
-  p.p50 = rank(0.50);
-  p.p99 = rank(0.99);
-  p.max = values.back();
-  return p;
-}
 
 // ---- ping-pong ---------------------------------------------------------------------------------
 
@@ -267,6 +183,20 @@ PingPongResult run_ping_pong(const PingPongOptions& o) {
   return result;
 }
 
+std::vector<PingPongResult> run_ping_pongs(const std::vector<dds::Transports>& transports,
+                                           int first_domain_id, int round_trips, int warmup) {
+  std::vector<PingPongResult> results;
+  for (std::size_t i = 0; i < transports.size(); ++i) {
+    PingPongOptions po;
+    po.transports = transports[i];
+    po.domain_id = first_domain_id + static_cast<int>(i);  // one domain per transport choice
+    po.round_trips = round_trips;
+    po.warmup = warmup;
+    results.push_back(run_ping_pong(po));
+  }
+  return results;
+}
+
 void print_ping_pong(const std::vector<PingPongResult>& results, int round_trips, int warmup) {
   if (results.empty()) return;
   std::printf(
@@ -288,74 +218,15 @@ void print_ping_pong(const std::vector<PingPongResult>& results, int round_trips
 // ---- the graph ---------------------------------------------------------------------------------
 
 std::string default_launch_file() {
-  return std::string(CORVUS_SOURCE_DIR) + "/launch_configs/earth_imaging.yaml";
+  return source_tree_path("launch_configs/earth_imaging.yaml");
 }
 
 std::string default_policy_file() {
-  return std::string(CORVUS_SOURCE_DIR) + "/policy/trained/earth_imaging.yaml";
-}
-
-launch::ChildProcess spawn_launch(const std::vector<std::string>& args, int domain_id,
-                                  const std::string& log) {
-  launch::SpawnRequest request;
-  request.argv = {launch::current_executable(), "launch"};
-  request.argv.insert(request.argv.end(), args.begin(), args.end());
-  request.environment = environment_with({"CORVUS_DOMAIN_ID=" + std::to_string(domain_id)});
-  const launch::UniqueFd out = open_for_output(log);
-  request.stdout_fd = out.get();
-  request.stderr_fd = out.get();
-  return launch::ChildProcess::spawn(request);
-}
-
-MissionSummary read_summary(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::runtime_error(path + ": no mission summary was written");
-  const nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded()) throw std::runtime_error(path + ": not JSON");
-  MissionSummary s;
-  if (j.contains("episodes") && j["episodes"].is_array() && !j["episodes"].empty()) {
-    const auto& e = j["episodes"][0];
-    if (e.contains("trajectory_hash") && e["trajectory_hash"].is_string())
-      s.trajectory_hash = e["trajectory_hash"].get<std::string>();
-  }
-  if (j.contains("graph") && j["graph"].is_object()) {
-    const auto& g = j["graph"];
-    if (g.contains("wall_s") && g["wall_s"].is_number()) s.loop_wall_s = g["wall_s"].get<double>();
-    if (g.contains("steps") && g["steps"].is_number()) s.steps = g["steps"].get<int>();
-    if (g.contains("time_mode") && g["time_mode"].is_string())
-      s.time_mode = g["time_mode"].get<std::string>();
-    if (g.contains("step_latency_ms") && g["step_latency_ms"].is_object()) {
-      const auto& l = g["step_latency_ms"];
-      if (l.contains("p50") && l.contains("p99") && l.contains("max") && l["p50"].is_number() &&
-          l["p99"].is_number() && l["max"].is_number()) {
-        Percentiles p;
-        p.count = s.steps ? static_cast<std::size_t>(*s.steps) : 0;
-        p.p50 = l["p50"].get<double>();
-        p.p99 = l["p99"].get<double>();
-        p.max = l["max"].get<double>();
-        s.step_ms = p;
-      }
-    }
-  }
-  return s;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0.0;
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
-
-std::string hex_hash(std::uint64_t h) {
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(h));
-  return text;
+  return source_tree_path("policy/trained/earth_imaging.yaml");
 }
 
 namespace {
 
-// A `corvus launch` run: the launcher is this executable, its output goes to `log`.
 // /sim/clock arrivals in this process: (arrival on the steady clock, sim time of the sample).
 class ClockRecorder {
  public:
@@ -470,9 +341,7 @@ PacedResult run_paced(const GraphBenchOptions& o, double rate, int domain_id,
 int run_graph_bench(const GraphBenchOptions& o) {
   if (!fs::exists(o.launch_file))
     throw std::runtime_error("--launch " + o.launch_file + ": no such file");
-  char dir_template[] = "/tmp/corvus_bench_graph_XXXXXX";
-  if (::mkdtemp(dir_template) == nullptr) throw launch::SystemError("mkdtemp", errno);
-  const std::string dir = dir_template;
+  const std::string dir = make_temp_directory("corvus_bench_graph_");
   const int d = o.domain_id;
   std::printf("corvus bench graph: %s, DDS domains %d..%d, this machine %u cores, logs in %s\n",
               o.launch_file.c_str(), d, d + 5, std::thread::hardware_concurrency(), dir.c_str());
@@ -480,17 +349,10 @@ int run_graph_bench(const GraphBenchOptions& o) {
 
   // (a) raw ping-pong, one domain per transport choice.
   std::printf("\n(a) ");
-  std::vector<PingPongResult> pp;
-  const dds::Transports choices[] = {dds::Transports::loopback_default, dds::Transports::shm_only,
-                                     dds::Transports::udp_loopback_only};
-  for (int i = 0; i < 3; ++i) {
-    PingPongOptions po;
-    po.transports = choices[i];
-    po.domain_id = d + i;
-    po.round_trips = o.round_trips;
-    po.warmup = o.warmup;
-    pp.push_back(run_ping_pong(po));
-  }
+  const std::vector<PingPongResult> pp =
+      run_ping_pongs({dds::Transports::loopback_default, dds::Transports::shm_only,
+                      dds::Transports::udp_loopback_only},
+                     d, o.round_trips, o.warmup);
   clean_domains(d, 3);
   print_ping_pong(pp, o.round_trips, o.warmup);
 
@@ -509,18 +371,10 @@ int run_graph_bench(const GraphBenchOptions& o) {
   for (int i = 0; i < o.runs; ++i) {
     const std::string summary = dir + "/summary_" + std::to_string(i) + ".json";
     const std::string log = dir + "/lockstep_" + std::to_string(i) + ".log";
-    const auto t0 = Clock::now();
-    launch::ChildProcess launcher = spawn_launch({o.launch_file, "--summary", summary}, d + 3, log);
-    const auto status = wait_exit(launcher, 600s);
-    const double wall = seconds_since(t0);
-    if (!status || !status->success()) {
-      throw std::runtime_error("corvus launch run " + std::to_string(i) + " " +
-                               (status ? status->describe() : "did not end within 600 s") +
-                               "; see " + log);
-    }
-    const MissionSummary s = read_summary(summary);
-    rows.push_back({wall, s.loop_wall_s, s.step_ms});
-    launch_wall.push_back(wall);
+    const GraphRun run = run_launch({o.launch_file}, summary, d + 3, log, i, 600s);
+    const MissionSummary& s = run.summary;
+    rows.push_back({run.launch_wall_s, s.loop_wall_s, s.step_ms});
+    launch_wall.push_back(run.launch_wall_s);
     if (s.loop_wall_s) loop_wall.push_back(*s.loop_wall_s);
     if (s.step_ms) {
       ++runs_with_latency;

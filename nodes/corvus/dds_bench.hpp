@@ -8,33 +8,19 @@
 //                        paced mode's /sim/clock jitter at two rates.
 //
 // Every participant is a dds::Participant (loopback and shared memory only); every process started
-// here is this executable (pong, launch) and is stopped by its own process id. The helpers at the
-// end (launching a graph, reading its summary, cleaning the SHM files of a domain) are shared with
-// `corvus bench small_body` (nodes/corvus/small_body_bench.hpp).
+// here is this executable (pong, launch) and is stopped by its own process id. The helpers shared
+// with `corvus bench small_body` (launching a graph, reading its summary, cleaning the SHM files of
+// a domain, the statistics) are in nodes/corvus/bench_support.hpp.
 #pragma once
 
-#include <chrono>
 #include <cstddef>
-#include <cstdint>
-#include <optional>
 #include <string>
 #include <vector>
 
+#include "nodes/corvus/bench_support.hpp"
 #include "nodes/dds/participant.hpp"
-#include "nodes/launch/child_process.hpp"
 
 namespace corvus::cli {
-
-/// Nearest-rank percentiles of a sample.
-struct Percentiles {
-  std::size_t count = 0;
-  double p50 = 0.0;
-  double p99 = 0.0;
-  double max = 0.0;
-};
-
-/// Sorts `values` and returns their percentiles (all zero for an empty sample).
-Percentiles percentiles(std::vector<double>& values);
 
 struct PingPongOptions {
   dds::Transports transports = dds::Transports::loopback_default;
@@ -54,6 +40,10 @@ struct PingPongResult {
 /// Runs the ping side and starts the pong process; throws std::runtime_error with one line if the
 /// pong process cannot be started, the two do not match, or a timed round trip gets no answer.
 PingPongResult run_ping_pong(const PingPongOptions& options);
+
+/// run_ping_pong for each transport choice in turn, choice i on DDS domain first_domain_id + i.
+std::vector<PingPongResult> run_ping_pongs(const std::vector<dds::Transports>& transports,
+                                           int first_domain_id, int round_trips, int warmup);
 
 /// The pong process: echoes every ping until the stop ping (or until its parent is gone).
 int run_pong(dds::Transports transports, int domain_id);
@@ -80,41 +70,5 @@ int run_graph_bench(const GraphBenchOptions& options);
 /// The default launch file and policy (in the source tree this executable was built from).
 std::string default_launch_file();
 std::string default_policy_file();
-
-// ---- shared with the other benchmarks ----------------------------------------------------------
-
-/// Wall seconds on the steady clock since `t0`.
-double seconds_since(std::chrono::steady_clock::time_point t0);
-
-/// Waits for `child` to exit, up to `timeout`; its status, or nullopt while it still runs.
-std::optional<launch::ExitStatus> wait_exit(launch::ChildProcess& child,
-                                            std::chrono::milliseconds timeout);
-
-/// Removes the files of the SHM ports of domains first .. first+count-1 that no process holds any
-/// more (left by a process that was killed); never a live process's file. Errors go to stderr.
-void clean_domains(int first, int count);
-
-/// Starts `corvus launch ARGS...` (this executable) with CORVUS_DOMAIN_ID=domain_id, its standard
-/// output and error to the file `log`.
-launch::ChildProcess spawn_launch(const std::vector<std::string>& args, int domain_id,
-                                  const std::string& log);
-
-/// What a mission summary (`corvus launch --summary`) says (nullopt fields when absent).
-struct MissionSummary {
-  std::optional<double> loop_wall_s;   ///< graph.wall_s
-  std::optional<Percentiles> step_ms;  ///< graph.step_latency_ms
-  std::optional<int> steps;            ///< graph.steps
-  std::string trajectory_hash;         ///< episodes[0].trajectory_hash
-  std::string time_mode;               ///< graph.time_mode
-};
-
-/// Reads a mission summary; throws std::runtime_error if it is missing or not JSON.
-MissionSummary read_summary(const std::string& path);
-
-/// The median (0 for an empty sample).
-double median(std::vector<double> values);
-
-/// A trajectory hash as the summaries write it: 16 lower-case hex digits.
-std::string hex_hash(std::uint64_t hash);
 
 }  // namespace corvus::cli

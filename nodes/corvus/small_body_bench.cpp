@@ -1,17 +1,13 @@
 #include "nodes/corvus/small_body_bench.hpp"
 
-#include <stdlib.h>
-
 #include <algorithm>
 #include <array>
-#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
 #include <span>
-#include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
@@ -19,18 +15,12 @@
 #include <nlohmann/json.hpp>
 
 #include "nodes/corvus/allocation_counter.hpp"
-#include "nodes/corvus/dds_bench.hpp"
-#include "nodes/launch/child_process.hpp"
-#include "nodes/launch/unique_fd.hpp"
+#include "nodes/corvus/bench_support.hpp"
 #include "nodes/shield/shield.hpp"
 #include "policy/env/small_body_env.hpp"
 #include "policy/env/small_body_setup.hpp"
 #include "policy/eval/small_body_eval.hpp"
 #include "sim/config/yaml_config.hpp"
-
-#ifndef CORVUS_SOURCE_DIR
-#error "CORVUS_SOURCE_DIR must name the source tree (nodes/corvus/CMakeLists.txt)"
-#endif
 
 namespace corvus::cli {
 namespace {
@@ -153,16 +143,9 @@ class DomainCleanup {
   int domain_id_;
 };
 
-struct GraphRun {
-  double launch_wall_s = 0.0;
-  MissionSummary summary;
-};
-
 // Part (b): the launches, then the same episode in process; returns whether the hashes agree.
 bool run_graph_part(const SmallBodyBenchOptions& o, Variant& truth) {
-  char dir_template[] = "/tmp/corvus_bench_small_body_XXXXXX";
-  if (::mkdtemp(dir_template) == nullptr) throw launch::SystemError("mkdtemp", errno);
-  const std::string dir = dir_template;
+  const std::string dir = make_temp_directory("corvus_bench_small_body_");
   const std::string policy_file = fs::absolute(o.policy_file).lexically_normal().string();
   std::vector<std::string> args = {o.launch_file, "--set",
                                    "nodes.sim.parameters.seed=" + std::to_string(kGraphSeed),
@@ -185,19 +168,7 @@ bool run_graph_part(const SmallBodyBenchOptions& o, Variant& truth) {
     for (int i = 0; i < o.runs; ++i) {
       const std::string summary = dir + "/summary_" + std::to_string(i + 1) + ".json";
       const std::string log = dir + "/launch_" + std::to_string(i + 1) + ".log";
-      std::vector<std::string> run_args = args;
-      run_args.push_back("--summary");
-      run_args.push_back(summary);
-      const auto t0 = Clock::now();
-      launch::ChildProcess launcher = spawn_launch(run_args, o.domain_id, log);
-      const auto status = wait_exit(launcher, kLaunchTimeout);
-      const double wall = seconds_since(t0);
-      if (!status || !status->success()) {
-        throw std::runtime_error("corvus launch run " + std::to_string(i + 1) + " " +
-                                 (status ? status->describe() : "did not end within 600 s") +
-                                 "; see " + log);
-      }
-      runs.push_back({wall, read_summary(summary)});
+      runs.push_back(run_launch(args, summary, o.domain_id, log, i + 1, kLaunchTimeout));
     }
   }
 
@@ -290,11 +261,11 @@ bool run_graph_part(const SmallBodyBenchOptions& o, Variant& truth) {
 }  // namespace
 
 std::string default_small_body_policy_file() {
-  return std::string(CORVUS_SOURCE_DIR) + "/policy/trained/small_body.yaml";
+  return source_tree_path("policy/trained/small_body.yaml");
 }
 
 std::string default_small_body_launch_file() {
-  return std::string(CORVUS_SOURCE_DIR) + "/launch_configs/small_body.yaml";
+  return source_tree_path("launch_configs/small_body.yaml");
 }
 
 int run_small_body_bench(const SmallBodyBenchOptions& o) {

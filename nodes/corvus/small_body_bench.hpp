@@ -8,7 +8,7 @@
 //       once with the scenario as given (--set) and once more with mdp.observation=ekf_estimate
 //       (the EKF in the loop).
 //   (b) through the node graph: lockstep missions of launch_configs/small_body.yaml (`corvus
-//       launch`, on one DDS domain, with the helpers of nodes/corvus/dds_bench.hpp): launch and
+//       launch`, on one DDS domain, with the helpers of nodes/corvus/bench_support.hpp): launch and
 //       loop wall time and decision-step latency per run, the mission wall time against the same
 //       episode in process (seed 1000, the same policy and overrides), and whether the trajectory
 //       hashes agree.
