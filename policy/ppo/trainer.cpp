@@ -29,13 +29,8 @@
 // together, so their step counts t are equal. Adam is element-wise, so this is exactly one Adam
 // over the concatenated parameter vector.
 //
-// Checkpoints are policy files (policy_file.hpp) with, in addition:
-//   state_vectors: adam_<block>_m, adam_<block>_v for block in actor, critic (and log_std for a
-//                  gaussian head); reward_scaling_stats = [mean, var, count] of the discounted
-//                  return.
-//   state_text:    checkpoint_format, adam_t, updates, steps, seed, num_envs, trainer_rng (the
-//                  shuffle stream, 4 hex words), env_<e>_rng and env_<e>_episodes for every env.
-//   The observation normaliser is the file's `normalization` (its count included).
+// Checkpoints are policy files with the trainer state added, and the log is a CSV file; both are
+// read and written in trainer_io.cpp (trainer_io.hpp gives the checkpoint layout).
 // On --resume the weights, optimizer, normaliser, return statistics, counters and generators are
 // restored and training continues from the next update. The environments are not part of the
 // checkpoint (TrainingEnv has no state export): each starts a fresh episode with the next episode
@@ -45,22 +40,18 @@
 #include "policy/ppo/trainer.hpp"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
-#include <cinttypes>
 #include <cmath>
 #include <condition_variable>
 #include <exception>
-#include <filesystem>
-#include <fstream>
 #include <mutex>
-#include <sstream>
 #include <stdexcept>
 #include <thread>
 #include <vector>
 
 #include "policy/network/actor_critic.hpp"
 #include "policy/ppo/ppo.hpp"
+#include "policy/ppo/trainer_io.hpp"
 #include "sim/base/code_version.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/random.hpp"
@@ -69,7 +60,6 @@
 namespace corvus::policy {
 namespace {
 
-constexpr const char* checkpoint_format = "corvus-ppo-checkpoint-1";
 /// Samples per gradient chunk (see ChunkedLoss). A constant, never the thread count, so results
 /// do not depend on threads. 128 is also the fastest size measured here for the [96, 96] network
 /// (about 15 us a sample against 35 us in one 512-sample call).
@@ -87,16 +77,6 @@ std::uint64_t derive_seed(std::uint64_t seed, Stream stream, std::uint64_t a = 0
   s = sim::splitmix64(s) ^ a;
   s = sim::splitmix64(s) ^ b;
   return sim::splitmix64(s);
-}
-
-std::string rng_text(const sim::Random& rng) {
-  std::string out;
-  for (const std::uint64_t w : rng.state()) {
-    char word[24];
-    std::snprintf(word, sizeof word, "%s%016" PRIx64, out.empty() ? "" : " ", w);
-    out += word;
-  }
-  return out;
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -435,74 +415,6 @@ void collect(EnvSlot& slot, int e, PolicyInference& inference,
 }
 
 // ------------------------------------------------------------------------------------------------
-// Checkpoint helpers.
-
-std::string text_field(const PolicyFile& f, const std::string& path, const std::string& key) {
-  const auto it = f.state_text.find(key);
-  if (it == f.state_text.end())
-    throw config::ConfigError(path + ": state_text." + key + ": missing (not a checkpoint?)");
-  return it->second;
-}
-
-long long integer_field(const PolicyFile& f, const std::string& path, const std::string& key) {
-  const std::string text = text_field(f, path, key);
-  std::size_t used = 0;
-  long long v = 0;
-  try {
-    v = std::stoll(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty())
-    throw config::ConfigError(path + ": state_text." + key + ": expected an integer, got '" + text +
-                              "'");
-  return v;
-}
-
-std::uint64_t unsigned_field(const PolicyFile& f, const std::string& path, const std::string& key) {
-  const std::string text = text_field(f, path, key);
-  std::size_t used = 0;
-  std::uint64_t v = 0;
-  try {
-    v = std::stoull(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  if (used != text.size() || text.empty() || text[0] == '-')
-    throw config::ConfigError(path + ": state_text." + key + ": expected an unsigned integer");
-  return v;
-}
-
-void restore_rng(sim::Random& rng, const PolicyFile& f, const std::string& path,
-                 const std::string& key) {
-  std::istringstream in(text_field(f, path, key));
-  std::array<std::uint64_t, 4> s{};
-  for (std::uint64_t& w : s) {
-    std::string word;
-    if (!(in >> word) || word.size() != 16 ||
-        word.find_first_not_of("0123456789abcdef") != std::string::npos)
-      throw config::ConfigError(path + ": state_text." + key + ": malformed generator state");
-    w = std::stoull(word, nullptr, 16);
-  }
-  std::string extra;
-  if (in >> extra)
-    throw config::ConfigError(path + ": state_text." + key + ": malformed generator state");
-  rng.set_state(s);
-}
-
-Eigen::VectorXd vector_field(const PolicyFile& f, const std::string& path, const std::string& key,
-                             Eigen::Index size) {
-  const auto it = f.state_vectors.find(key);
-  if (it == f.state_vectors.end())
-    throw config::ConfigError(path + ": state_vectors." + key + ": missing (not a checkpoint?)");
-  if (it->second.size() != size)
-    throw config::ConfigError(path + ": state_vectors." + key + ": size " +
-                              std::to_string(it->second.size()) + ", expected " +
-                              std::to_string(size));
-  return it->second;
-}
-
-// ------------------------------------------------------------------------------------------------
 // Logging.
 
 double mean_or_nan(const std::vector<double>& v) {
@@ -607,52 +519,31 @@ TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_
   long long update = 0;  // updates completed
   long long global_step = 0;
 
-  // --- Resume. -----------------------------------------------------------------------------------
+  // --- Resume (the checkpoint is checked against this run in read_trainer_checkpoint). --------
   const bool resuming = !options.resume_path.empty();
   if (resuming) {
-    const std::string& path = options.resume_path;
-    const PolicyFile ckpt = load_policy_file(path);
-    check_policy_matches(ckpt, path, config.scenario, observation_names, action_names, head);
-    if (text_field(ckpt, path, "checkpoint_format") != checkpoint_format)
-      throw config::ConfigError(path + ": state_text.checkpoint_format: not " +
-                                std::string(checkpoint_format));
-    const NetworkSpec& s = ckpt.network.spec;
-    if (s.hidden != spec.hidden || s.activation != spec.activation)
-      throw config::ConfigError(path + ": network: the checkpoint's network shape differs from " +
-                                config.source + " network");
-    if (unsigned_field(ckpt, path, "seed") != seed)
-      throw config::ConfigError(path + ": state_text.seed: the checkpoint was trained with seed " +
-                                text_field(ckpt, path, "seed") + ", not " + std::to_string(seed));
-    if (integer_field(ckpt, path, "num_envs") != num_envs)
-      throw config::ConfigError(
-          path + ": state_text.num_envs: " + text_field(ckpt, path, "num_envs") + " but " +
-          config.source + " num_envs is " + std::to_string(num_envs));
-    params = ckpt.network;
-    network.check(params);
-    normalizer = ckpt.normalization;
-    const auto restore_adam = [&](Adam& adam, const std::string& block, Eigen::Index size) {
-      adam.m = vector_field(ckpt, path, "adam_" + block + "_m", size);
-      adam.v = vector_field(ckpt, path, "adam_" + block + "_v", size);
-      adam.t = integer_field(ckpt, path, "adam_t");
+    const TrainerCheckpoint ckpt = read_trainer_checkpoint(
+        options.resume_path, config, seed, observation_names, action_names, network);
+    const TrainerCheckpointState& state = ckpt.state;
+    params = ckpt.policy.network;
+    normalizer = ckpt.policy.normalization;
+    const auto restore_adam = [](Adam& adam, const Adam& saved) {
+      adam.m = saved.m;
+      adam.v = saved.v;
+      adam.t = saved.t;
     };
-    restore_adam(adam_actor, "actor", params.actor.size());
-    restore_adam(adam_critic, "critic", params.critic.size());
-    if (head == ActionHead::gaussian) restore_adam(adam_log_std, "log_std", params.log_std.size());
-    const Eigen::VectorXd rs = vector_field(ckpt, path, "reward_scaling_stats", 3);
+    restore_adam(adam_actor, state.adam_actor);
+    restore_adam(adam_critic, state.adam_critic);
+    if (head == ActionHead::gaussian) restore_adam(adam_log_std, state.adam_log_std);
+    const Eigen::Vector3d& rs = state.reward_scaling_stats;
     return_stats = {rs(0), rs(1), rs(2)};
-    update = integer_field(ckpt, path, "updates");
-    global_step = integer_field(ckpt, path, "steps");
-    if (global_step != update * batch)
-      throw config::ConfigError(path + ": state_text.steps: " + std::to_string(global_step) +
-                                " steps in " + std::to_string(update) + " updates, but " +
-                                config.source + " has " + std::to_string(batch) +
-                                " steps per update (num_envs x rollout_steps)");
-    restore_rng(shuffle_rng, ckpt, path, "trainer_rng");
+    update = state.updates;
+    global_step = state.steps;
+    shuffle_rng = state.trainer_rng;
     for (int e = 0; e < num_envs; ++e) {
       EnvSlot& slot = envs[static_cast<std::size_t>(e)];
-      const std::string prefix = "env_" + std::to_string(e) + "_";
-      restore_rng(slot.action_rng, ckpt, path, prefix + "rng");
-      slot.episodes = integer_field(ckpt, path, prefix + "episodes");
+      slot.action_rng = state.env_rngs[static_cast<std::size_t>(e)];
+      slot.episodes = state.env_episodes[static_cast<std::size_t>(e)];
     }
   }
 
@@ -675,44 +566,26 @@ TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_
   };
   const auto write_checkpoint = [&] {
     if (options.checkpoint_path.empty()) return;
-    PolicyFile f = make_policy_file();
-    const auto save_adam = [&](const Adam& adam, const std::string& block) {
-      f.state_vectors["adam_" + block + "_m"] = adam.m;
-      f.state_vectors["adam_" + block + "_v"] = adam.v;
-    };
-    save_adam(adam_actor, "actor");
-    save_adam(adam_critic, "critic");
-    if (head == ActionHead::gaussian) save_adam(adam_log_std, "log_std");
-    f.state_vectors["reward_scaling_stats"] =
-        Eigen::Vector3d(return_stats.mean, return_stats.var, return_stats.count);
-    f.state_text["checkpoint_format"] = checkpoint_format;
-    f.state_text["adam_t"] = std::to_string(adam_actor.t);
-    f.state_text["updates"] = std::to_string(update);
-    f.state_text["steps"] = std::to_string(global_step);
-    f.state_text["seed"] = std::to_string(seed);
-    f.state_text["num_envs"] = std::to_string(num_envs);
-    f.state_text["trainer_rng"] = rng_text(shuffle_rng);
-    for (int e = 0; e < num_envs; ++e) {
-      const EnvSlot& slot = envs[static_cast<std::size_t>(e)];
-      f.state_text["env_" + std::to_string(e) + "_rng"] = rng_text(slot.action_rng);
-      f.state_text["env_" + std::to_string(e) + "_episodes"] = std::to_string(slot.episodes);
+    std::vector<sim::Random> env_rngs;
+    std::vector<long long> env_episodes;
+    for (const EnvSlot& slot : envs) {
+      env_rngs.push_back(slot.action_rng);
+      env_episodes.push_back(slot.episodes);
     }
-    save_policy_file(f, options.checkpoint_path);
+    const TrainerCheckpointState state{
+        .adam_actor = adam_actor,
+        .adam_critic = adam_critic,
+        .adam_log_std = adam_log_std,
+        .reward_scaling_stats =
+            Eigen::Vector3d(return_stats.mean, return_stats.var, return_stats.count),
+        .updates = update,
+        .steps = global_step,
+        .trainer_rng = shuffle_rng,
+        .env_rngs = std::move(env_rngs),
+        .env_episodes = std::move(env_episodes)};
+    write_trainer_checkpoint(make_policy_file(), state, seed, options.checkpoint_path);
   };
-
-  std::ofstream csv;
-  if (!options.log_path.empty()) {
-    const bool append = resuming && std::filesystem::exists(options.log_path) &&
-                        std::filesystem::file_size(options.log_path) > 0;
-    csv.open(options.log_path, append ? std::ios::app : std::ios::trunc);
-    if (!csv) throw std::runtime_error(options.log_path + ": cannot open for writing");
-    if (!append) {
-      csv << "update,steps,mean_return,mean_length";
-      for (const std::string& m : metric_names) csv << "," << m;
-      csv << ",policy_loss,value_loss,entropy,approx_kl,clip_fraction,learning_rate,steps_per_s\n";
-    }
-    csv.precision(8);
-  }
+  TrainingLog log(options.log_path, resuming, metric_names);
 
   // --- First episodes (a resumed run starts fresh ones too: see the top of this file). --------
   const auto progress_at = [&](long long step) {
@@ -861,14 +734,18 @@ TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_
     const double n_mb = std::max(minibatches_done, 1);
     const double mean_return = mean_or_nan(episode_returns);
     result.last_mean_return = mean_return;
-    if (csv.is_open()) {
-      csv << update << "," << global_step << "," << mean_return << ","
-          << mean_or_nan(episode_lengths);
-      for (const std::vector<double>& m : episode_metrics) csv << "," << mean_or_nan(m);
-      csv << "," << sum.policy_loss / n_mb << "," << sum.value_loss / n_mb << ","
-          << sum.entropy / n_mb << "," << sum.approx_kl / n_mb << "," << sum.clip_fraction / n_mb
-          << "," << learning_rate << "," << static_cast<double>(batch) / update_seconds << "\n";
-      csv.flush();
+    if (log.is_open()) {
+      std::vector<double> metric_means;
+      for (const std::vector<double>& m : episode_metrics) metric_means.push_back(mean_or_nan(m));
+      log.write({.update = update,
+                 .steps = global_step,
+                 .mean_return = mean_return,
+                 .mean_length = mean_or_nan(episode_lengths),
+                 .metric_means = std::move(metric_means),
+                 .losses = sum,
+                 .minibatches = n_mb,
+                 .learning_rate = learning_rate,
+                 .steps_per_s = static_cast<double>(batch) / update_seconds});
     }
     if (options.progress && (update % config.log_every_updates == 0 || update == num_updates)) {
       const double eta = static_cast<double>(num_updates - update) * run_seconds /

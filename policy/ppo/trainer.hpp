@@ -1,6 +1,7 @@
 // The PPO trainer loop (Schulman et al. 2017, with the CleanRL ppo.py checklist): vectorised
 // TrainingEnvs stepped by a pool of threads, GAE, minibatch epochs of the clipped surrogate,
-// checkpoints, `--resume`, a progress line and a CSV log. The whole algorithm is in trainer.cpp.
+// checkpoints, `--resume`, a progress line and a CSV log. The whole algorithm is in trainer.cpp;
+// the checkpoint and log files are read and written in trainer_io.cpp.
 //
 // Determinism: the same seed and config give the same policy file bit for bit whatever the thread
 // count, because every random draw comes from a stream owned by one environment or by the
