@@ -98,25 +98,16 @@ EarthImagingStepResult EarthImagingEnv::step(int action, std::span<const double>
 
 EarthImagingStepEnd finish_earth_imaging_step(const sim::EarthImagingSim& sim, int steps_taken,
                                               EarthImagingStepInfo& info) {
-  const sim::EarthImagingScenario& s = sim.scenario();
-  const sim::EarthImagingTelemetry& tm = sim.telemetry();
-  info.attitude_error_norm = tm.attitude_error_norm;
-  info.mean_attitude_error_norm = tm.mean_attitude_error_norm;
   const auto mode = static_cast<executive::ImagingMode>(info.executed_action);
   const bool imaging =
       mode == executive::ImagingMode::image_a || mode == executive::ImagingMode::image_b;
-  // Eqs 5-6: f/N * 1/(1 + eps_att^2) for an image in view; -1 on failure.
-  info.reward = earth_imaging_imaging_reward(
-      info.in_access, imaging, info.matched_preference, info.attitude_error_norm,
-      sim.access_steps_per_episode(), s.reward_preferred_factor, s.reward_other_factor);
-  EarthImagingStepEnd end;
-  if (tm.wheel_overspeed || tm.battery_empty) {
-    info.failure = tm.wheel_overspeed ? FailureCause::wheel_overspeed : FailureCause::battery_empty;
-    info.reward = s.reward_failure_penalty;
-    end.terminated = true;
-  }
-  end.truncated = !end.terminated && steps_taken >= s.episode_steps;
-  return end;
+  const sim::EarthImagingStepOutcome outcome = sim::earth_imaging_step_outcome(
+      sim, steps_taken, info.in_access, imaging, info.matched_preference);
+  info.attitude_error_norm = outcome.attitude_error_norm;
+  info.mean_attitude_error_norm = outcome.mean_attitude_error_norm;
+  info.reward = outcome.reward;
+  info.failure = outcome.failure;
+  return {outcome.terminated, outcome.truncated};
 }
 
 }  // namespace corvus::policy

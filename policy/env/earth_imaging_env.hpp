@@ -14,6 +14,7 @@
 #include "nodes/shield/earth_imaging_shield_inputs.hpp"
 #include "policy/observation/earth_imaging_observation.hpp"
 #include "sim/random.hpp"
+#include "sim/scenarios/earth_imaging_mdp.hpp"
 #include "sim/scenarios/earth_imaging_sim.hpp"
 
 namespace corvus::policy {
@@ -22,7 +23,7 @@ namespace corvus::policy {
 inline constexpr std::array<std::string_view, executive::imaging_mode_count>
     earth_imaging_action_names = {"image_a", "image_b", "charge", "momentum_dump"};
 
-enum class FailureCause : std::uint8_t { none = 0, wheel_overspeed = 1, battery_empty = 2 };
+using FailureCause = sim::EarthImagingFailureCause;  // sim/scenarios/earth_imaging_mdp.hpp
 
 /// What happened in one decision step (the eval metrics and the trainer's success stats).
 struct EarthImagingStepInfo {
@@ -116,16 +117,6 @@ class EarthImagingEnv {
   bool done_ = false;
 };
 
-/// Eqs 5-6 of 000 for a step without failure: f/N * 1/(1 + eps_att^2) when an image is taken in
-/// view (f = preferred_factor if it is the preferred type, else other_factor), otherwise 0.
-/// N is the number of decision steps of the episode in view (at least 1).
-inline double earth_imaging_imaging_reward(bool in_access, bool imaging, bool preferred_type,
-                                           double attitude_error_norm, int access_steps,
-                                           double preferred_factor, double other_factor) {
-  if (!in_access || !imaging) return 0.0;
-  const double f = preferred_type ? preferred_factor : other_factor;
-  const int n = access_steps > 0 ? access_steps : 1;
-  return f / n / (1.0 + attitude_error_norm * attitude_error_norm);
-}
+using sim::earth_imaging_imaging_reward;  // eqs 5-6 (sim/scenarios/earth_imaging_mdp.hpp)
 
 }  // namespace corvus::policy

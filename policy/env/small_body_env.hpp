@@ -38,6 +38,7 @@
 #include "nodes/shield/small_body_shield_inputs.hpp"
 #include "policy/env/small_body_setup.hpp"
 #include "policy/observation/small_body_observation.hpp"
+#include "sim/scenarios/small_body_mdp.hpp"
 #include "sim/scenarios/small_body_sim.hpp"
 
 namespace corvus::policy {
@@ -45,35 +46,15 @@ namespace corvus::policy {
 /// Stream number of the EKF's initial error (Sec. II.E) for derive_stream_seed (sim/random.hpp).
 inline constexpr std::uint64_t small_body_ekf_initial_error_stream = 0x103;
 
-/// The eq. 19 condition that ended an episode (the first that holds, in eq. 19's order).
-enum class SmallBodyFailureCause : std::uint8_t {
-  none = 0,
-  battery_empty = 1,      ///< z == 0
-  buffer_full = 2,        ///< b >= 1
-  collision = 3,          ///< |ᴼr| <= r_ast
-  delta_v_exhausted = 4,  ///< ΔV >= ΔV_budget
-};
-inline constexpr int small_body_failure_cause_count = 5;
-std::string_view small_body_failure_name(SmallBodyFailureCause cause);
-SmallBodyFailureCause small_body_failure_cause(const sim::SmallBodyTelemetry& telemetry);
-
-/// The H-term sums of eq. 18 over one step (eq. 20: false at i, true at i + 1).
-struct SmallBodyRewardCounts {
-  int new_images = 0;                 ///< Σ_j H(c_j)
-  int new_map_points = 0;             ///< Σ_j Σ_k H(m_jk)
-  int new_downlinked_images = 0;      ///< Σ_j H(d_j)
-  int new_downlinked_map_points = 0;  ///< Σ_j Σ_k H(f_jk)
-  bool failed = false;                ///< eq. 19
-};
-SmallBodyRewardCounts small_body_reward_counts(const sim::SmallBodyTelemetry& telemetry);
-
-/// Eq. 18 for the action flown: −F on failure; else A/|T| Σ H(c_j) for image, B/(3|M|) Σ H(m_jk)
-/// for map, C/|T| Σ H(d_j) + D/(3|M|) Σ H(f_jk) for downlink, 0 otherwise. |T| = 10 targets,
-/// |M| = 500 points per map (Sec. II.B).
-double small_body_reward(int action, const SmallBodyRewardCounts& counts,
-                         const SmallBodyRewardWeights& weights,
-                         int target_count = sim::small_body::imaging_target_count,
-                         int points_per_map = sim::small_body::map_point_count);
+// Reward (eq. 18), failure (eq. 19) and the horizon are the scenario's
+// (sim/scenarios/small_body_mdp.hpp).
+using sim::small_body_failure_cause;
+using sim::small_body_failure_cause_count;
+using sim::small_body_failure_name;
+using sim::small_body_reward;
+using sim::small_body_reward_counts;
+using sim::SmallBodyFailureCause;
+using sim::SmallBodyRewardCounts;
 
 /// What happened in one decision step (eval metrics and the trainer's success stats).
 struct SmallBodyStepInfo {

@@ -20,18 +20,12 @@
 #include "nodes/nav/ekf.hpp"
 #include "policy/observation/small_body_observation.hpp"
 #include "sim/config/yaml_config.hpp"
+#include "sim/scenarios/small_body_mdp.hpp"
 #include "sim/scenarios/small_body_scenario.hpp"
 
 namespace corvus::policy {
 
-/// The constants of eq. 18; Sec. IV.C evaluates A = B = C = D = 0.25, F = 1.
-struct SmallBodyRewardWeights {
-  double image = 0.25;           ///< A: imaging
-  double map = 0.25;             ///< B: mapping
-  double image_downlink = 0.25;  ///< C: image downlink
-  double map_downlink = 0.25;    ///< D: map downlink
-  double failure = 1.0;          ///< F: the failure penalty (the reward is −F)
-};
+using sim::SmallBodyRewardWeights;  // eq. 18 (sim/scenarios/small_body_mdp.hpp)
 
 struct SmallBodyMdpConfig {
   SmallBodyObservationVariant observation = SmallBodyObservationVariant::truth;
