@@ -71,7 +71,8 @@ target_link_libraries(corvus_tools PUBLIC corvus_dds SQLite::SQLite3 yaml-cpp)
 # ---- corvus_graph and the node executables: the earth_imaging lockstep graph. corvus_graph is
 # the glue every node main.cpp shares (node command line via the launcher's schema, step gate,
 # message checks and conversions); the logic stays in the libraries above and in policy/.
-file(GLOB CORVUS_GRAPH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/graph/*.cpp)
+file(GLOB CORVUS_GRAPH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/graph/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/step/*.cpp)
 add_library(corvus_graph STATIC ${CORVUS_GRAPH_SOURCES})
 target_include_directories(corvus_graph PUBLIC ${CMAKE_SOURCE_DIR})
 target_link_libraries(corvus_graph PUBLIC corvus_eval corvus_dds corvus_launch corvus_ground)

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cstdio>
 
-#include "nodes/graph/node_runtime.hpp"
-#include "nodes/graph/small_body_nodes.hpp"
+#include "nodes/step/node_runtime.hpp"
+#include "nodes/step/small_body_messages.hpp"
 #include "policy/env/earth_imaging_setup.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/time.hpp"

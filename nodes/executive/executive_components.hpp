@@ -1,4 +1,4 @@
-// The mode executive's step components (nodes/graph/step_component.hpp): on the shield's command
+// The mode executive's step components (nodes/step/step_component.hpp): on the shield's command
 // of step k and the boundary it applies to, each turns the command into the flight-software
 // configuration of step k (/fsw/config) with the bookkeeping the sim needs to book the step.
 // Without a command for step k within command_deadline_s of the boundary's science it flies its
@@ -19,10 +19,10 @@
 #include "corvus/msg/sim.h"
 #include "nodes/executive/earth_imaging_executive.hpp"
 #include "nodes/executive/small_body_executive.hpp"
-#include "nodes/graph/earth_imaging_messages.hpp"
-#include "nodes/graph/small_body_messages.hpp"
-#include "nodes/graph/step_component.hpp"
 #include "nodes/launch/node_schema.hpp"
+#include "nodes/step/earth_imaging_messages.hpp"
+#include "nodes/step/small_body_messages.hpp"
+#include "nodes/step/step_component.hpp"
 #include "policy/env/small_body_setup.hpp"
 
 namespace corvus::executive {

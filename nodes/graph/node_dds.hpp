@@ -11,8 +11,8 @@
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/shutdown.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
-#include "nodes/graph/node_runtime.hpp"
 #include "nodes/launch/node_schema.hpp"
+#include "nodes/step/node_runtime.hpp"
 
 namespace corvus::graph {
 

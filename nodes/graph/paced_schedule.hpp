@@ -9,7 +9,7 @@
 #include <cstdint>
 
 #include "nodes/dds/shutdown.hpp"
-#include "nodes/graph/node_runtime.hpp"
+#include "nodes/step/node_runtime.hpp"
 
 namespace corvus::graph {
 

@@ -1,4 +1,4 @@
-// The graph runner of step components (nodes/graph/step_component.hpp): one node body for every
+// The graph runner of step components (nodes/step/step_component.hpp): one node body for every
 // participant that acts on decision step k once its inputs of k are in (nav, policy, shield and
 // executive of every scenario). It does, once for all of them:
 //   - the participant of the node's command line, the heartbeat (starting, running, safe mode);
@@ -37,9 +37,9 @@
 #include "nodes/dds/topics.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
 #include "nodes/graph/node_dds.hpp"
-#include "nodes/graph/node_runtime.hpp"
-#include "nodes/graph/step_component.hpp"
 #include "nodes/graph/step_readers.hpp"
+#include "nodes/step/node_runtime.hpp"
+#include "nodes/step/step_component.hpp"
 #include "sim/scenarios/topology.hpp"
 
 namespace corvus::graph {

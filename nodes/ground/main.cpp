@@ -12,11 +12,11 @@
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/shutdown.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
-#include "nodes/graph/earth_imaging_messages.hpp"
 #include "nodes/graph/node_dds.hpp"
-#include "nodes/graph/node_runtime.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
-#include "nodes/graph/step_io.hpp"
+#include "nodes/step/earth_imaging_messages.hpp"
+#include "nodes/step/node_runtime.hpp"
+#include "nodes/step/step_io.hpp"
 #include "sim/config/yaml_config.hpp"
 
 namespace corvus {

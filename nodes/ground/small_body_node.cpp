@@ -19,12 +19,12 @@
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/shutdown.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
-#include "nodes/graph/message_checks.hpp"
 #include "nodes/graph/node_dds.hpp"
-#include "nodes/graph/small_body_messages.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
-#include "nodes/graph/step_io.hpp"
 #include "nodes/ground/ground_schedule.hpp"
+#include "nodes/step/message_checks.hpp"
+#include "nodes/step/small_body_messages.hpp"
+#include "nodes/step/step_io.hpp"
 #include "sim/config/yaml_config.hpp"
 
 namespace corvus::graph {

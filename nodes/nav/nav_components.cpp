@@ -1,6 +1,6 @@
 #include "nodes/nav/nav_components.hpp"
 
-#include "nodes/graph/node_runtime.hpp"
+#include "nodes/step/node_runtime.hpp"
 #include "policy/env/small_body_env.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/random.hpp"

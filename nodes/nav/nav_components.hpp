@@ -1,4 +1,4 @@
-// Navigation's step components (nodes/graph/step_component.hpp).
+// Navigation's step components (nodes/step/step_component.hpp).
 // - earth_imaging flies a declared truth pass-through (ESTIMATE_TRUTH): 000 Sec. V feeds the agent
 //   the simulator's states, so once the measurement, resources, science and truth of step k are
 //   in, /nav/estimate k carries every value the observation builder and the shield read, copied
@@ -18,11 +18,11 @@
 #include "corvus/msg/nav.h"
 #include "corvus/msg/sim.h"
 #include "nodes/executive/small_body_executive.hpp"
-#include "nodes/graph/earth_imaging_messages.hpp"
-#include "nodes/graph/small_body_messages.hpp"
-#include "nodes/graph/step_component.hpp"
 #include "nodes/launch/node_schema.hpp"
 #include "nodes/nav/ekf.hpp"
+#include "nodes/step/earth_imaging_messages.hpp"
+#include "nodes/step/small_body_messages.hpp"
+#include "nodes/step/step_component.hpp"
 #include "policy/env/small_body_setup.hpp"
 #include "sim/scenarios/small_body_sim.hpp"
 

@@ -4,7 +4,7 @@
 #include <filesystem>
 #include <vector>
 
-#include "nodes/graph/small_body_nodes.hpp"
+#include "nodes/step/small_body_messages.hpp"
 #include "policy/env/earth_imaging_env.hpp"
 #include "policy/env/earth_imaging_setup.hpp"
 #include "sim/time.hpp"

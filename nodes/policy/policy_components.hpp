@@ -1,4 +1,4 @@
-// The policy's step components (nodes/graph/step_component.hpp): on the estimate of step k (and,
+// The policy's step components (nodes/step/step_component.hpp): on the estimate of step k (and,
 // for small_body, the science, the resources and the DSN schedule) each builds the observation
 // with the builder the trainer and `corvus eval` use, with the environment's scales, runs the
 // policy file through PolicyRunner and fills /policy/request k with the probabilities (the
@@ -16,11 +16,11 @@
 #include "corvus/msg/nav.h"
 #include "corvus/msg/policy.h"
 #include "corvus/msg/sim.h"
-#include "nodes/graph/earth_imaging_messages.hpp"
-#include "nodes/graph/node_runtime.hpp"
-#include "nodes/graph/small_body_messages.hpp"
-#include "nodes/graph/step_component.hpp"
 #include "nodes/launch/node_schema.hpp"
+#include "nodes/step/earth_imaging_messages.hpp"
+#include "nodes/step/node_runtime.hpp"
+#include "nodes/step/small_body_messages.hpp"
+#include "nodes/step/step_component.hpp"
 #include "policy/env/small_body_setup.hpp"
 #include "policy/network/policy_runner.hpp"
 #include "policy/observation/earth_imaging_observation.hpp"

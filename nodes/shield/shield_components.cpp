@@ -2,8 +2,8 @@
 
 #include <stdexcept>
 
-#include "nodes/graph/small_body_nodes.hpp"
-#include "nodes/graph/step_io.hpp"
+#include "nodes/step/small_body_messages.hpp"
+#include "nodes/step/step_io.hpp"
 #include "policy/env/earth_imaging_env.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/time.hpp"

@@ -1,4 +1,4 @@
-// The shield's step components (nodes/graph/step_component.hpp): the safety-spec shield of each
+// The shield's step components (nodes/step/step_component.hpp): the safety-spec shield of each
 // scenario on the request of step k, the resources and the estimate it classifies. Each runs the
 // filter with the policy's probabilities as the ranking and fills /shield/command k, plus a
 // /shield/event for each override. enabled=false passes requests through.
@@ -14,14 +14,14 @@
 #include "corvus/msg/policy.h"
 #include "corvus/msg/shield.h"
 #include "corvus/msg/sim.h"
-#include "nodes/graph/earth_imaging_messages.hpp"
-#include "nodes/graph/node_runtime.hpp"
-#include "nodes/graph/small_body_messages.hpp"
-#include "nodes/graph/step_component.hpp"
 #include "nodes/launch/node_schema.hpp"
 #include "nodes/shield/earth_imaging_shield_inputs.hpp"
 #include "nodes/shield/shield.hpp"
 #include "nodes/shield/small_body_shield_inputs.hpp"
+#include "nodes/step/earth_imaging_messages.hpp"
+#include "nodes/step/node_runtime.hpp"
+#include "nodes/step/small_body_messages.hpp"
+#include "nodes/step/step_component.hpp"
 #include "policy/env/small_body_setup.hpp"
 #include "policy/observation/small_body_observation.hpp"
 #include "sim/small_body/mode_table.hpp"

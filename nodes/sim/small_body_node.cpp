@@ -29,10 +29,11 @@
 #include "nodes/graph/mission_stats.hpp"
 #include "nodes/graph/node_dds.hpp"
 #include "nodes/graph/paced_schedule.hpp"
-#include "nodes/graph/small_body_messages.hpp"
 #include "nodes/graph/small_body_nodes.hpp"
-#include "nodes/graph/step_io.hpp"
+#include "nodes/graph/step_config_intake.hpp"
 #include "nodes/graph/step_readers.hpp"
+#include "nodes/step/small_body_messages.hpp"
+#include "nodes/step/step_io.hpp"
 #include "policy/env/small_body_env.hpp"
 #include "policy/eval/small_body_eval.hpp"
 #include "sim/base/atomic_file.hpp"
@@ -413,8 +414,7 @@ int run_small_body_sim(const launch::NodeArguments& args, NodeLog& log) {
                 static_cast<unsigned long long>(world.trajectory_hash()));
   log.info(line);
   if (!summary.empty()) {
-    write_file_atomically(summary,
-                          summary_with_graph(policy::small_body_eval_json(result), stats));
+    write_file_atomically(summary, summary_with_graph(policy::small_body_eval_json(result), stats));
     log.info("wrote " + summary);
   }
   heartbeat.set_state(msg::NODE_STOPPING, "episode done");

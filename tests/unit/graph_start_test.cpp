@@ -17,7 +17,7 @@
 #include "nodes/dds/topics.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
 #include "nodes/graph/node_dds.hpp"
-#include "nodes/graph/node_runtime.hpp"
+#include "nodes/step/node_runtime.hpp"
 #include "tests/support/process_helpers.hpp"
 
 namespace {

@@ -27,6 +27,7 @@
 #include "corvus/msg/sim.h"
 #include "nodes/executive/small_body_executive.hpp"
 #include "nodes/nav/ekf.hpp"
+#include "policy/env/small_body_setup.hpp"
 #include "policy/observation/small_body_observation.hpp"
 #include "sim/scenarios/small_body_sim.hpp"
 
@@ -103,5 +104,8 @@ struct SmallBodyRecord {
 void fill_small_body_config(const sim::SmallBodyConfiguration& c, const SmallBodyRecord& record,
                             double waypoint_radius_m, msg::FswConfig& m);
 sim::SmallBodyConfiguration to_small_body_configuration(const msg::FswConfig& m);
+
+/// The number of actions of the setup (12, or 13 with the navigation update).
+int small_body_action_count(const policy::SmallBodySetup& setup);
 
 }  // namespace corvus::graph

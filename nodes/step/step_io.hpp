@@ -1,10 +1,10 @@
-// What the nodes of every scenario do alike with their step's messages: the sim's intake of
-// /fsw/config for the step it flies, the shield's verdict on /shield/command and /shield/event,
-// the generic checks of a mode request and command, and a scripted outage as /ground/outage
-// carries it. The scenario bodies differ only in the checks and values they pass in.
+// What the nodes of every scenario do alike with their step's messages: the shield's verdict on
+// /shield/command and /shield/event, the generic checks of a mode request and command, and a
+// scripted outage as /ground/outage carries it (the sim's intake of /fsw/config is the runner's:
+// nodes/graph/step_config_intake.hpp). The scenario bodies differ only in the checks and values
+// they pass in.
 #pragma once
 
-#include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -18,12 +18,10 @@
 #include "corvus/msg/health.h"
 #include "corvus/msg/policy.h"
 #include "corvus/msg/shield.h"
-#include "nodes/dds/shutdown.hpp"
-#include "nodes/graph/message_checks.hpp"
-#include "nodes/graph/mission_stats.hpp"
-#include "nodes/graph/node_runtime.hpp"
 #include "nodes/launch/node_schema.hpp"
 #include "nodes/shield/shield.hpp"
+#include "nodes/step/message_checks.hpp"
+#include "nodes/step/node_runtime.hpp"
 
 namespace corvus::graph {
 
@@ -51,43 +49,6 @@ inline std::optional<std::string> check_mode_command(const msg::Command& m, int 
   if (m.request_step() != m.header().step())
     return "request_step " + std::to_string(m.request_step()) + " differs from header.step";
   return std::nullopt;
-}
-
-/// Takes every waiting /fsw/config sample; a well-formed one (per `check`) of step k, the step
-/// being flown and not flown yet (`flown`), is copied to `out` and true returned. One of a step
-/// already flown is counted late; others are logged and dropped.
-template <class R, class Check>
-bool take_step_config(R& reader, msg::FswConfig& scratch, msg::FswConfig& out, std::int64_t k,
-                      bool flown, MissionGraphStats& stats, NodeLog& log, Check&& check) {
-  bool got = false;
-  while (reader.take(scratch)) {
-    const std::int64_t s = scratch.header().step();
-    if (auto why = check(scratch)) {
-      log.reject(reader.topic().name, s, *why);
-    } else if (s < k || (s == k && flown)) {
-      stats.config_late();
-      log.reject(reader.topic().name, s, "late: step already flown");
-    } else if (s > k) {
-      log.reject(reader.topic().name, s, "not the step being flown (" + std::to_string(k) + ")");
-    } else {
-      out = scratch;
-      got = true;
-    }
-  }
-  return got;
-}
-
-/// Lockstep: waits for the configuration of the step just published, calling take() on every
-/// wake-up (or every 20 ms) until it returns true, `deadline` passes or a shutdown is requested.
-/// Returns whether take() got one.
-template <class Take>
-bool await_step_config(Wakeup& wake, std::chrono::steady_clock::time_point deadline, Take&& take) {
-  bool have = false;
-  while (!have && !dds::shutdown_requested() && std::chrono::steady_clock::now() < deadline) {
-    wake.wait(std::chrono::milliseconds(20));
-    have = take();
-  }
-  return have;
 }
 
 /// The shield's verdict on the request of step k.

@@ -1,10 +1,10 @@
-#include "nodes/graph/earth_imaging_messages.hpp"
+#include "nodes/step/earth_imaging_messages.hpp"
 
 #include <cmath>
 #include <cstdint>
 
-#include "nodes/graph/message_checks.hpp"
-#include "nodes/graph/step_io.hpp"
+#include "nodes/step/message_checks.hpp"
+#include "nodes/step/step_io.hpp"
 
 namespace corvus::graph {
 namespace {

@@ -1,4 +1,4 @@
-#include "nodes/graph/node_runtime.hpp"
+#include "nodes/step/node_runtime.hpp"
 
 #include <cstdio>
 #include <exception>

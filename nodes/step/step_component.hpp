@@ -28,7 +28,7 @@
 #include <string>
 #include <tuple>
 
-#include "nodes/graph/node_runtime.hpp"  // NodeLog
+#include "nodes/step/node_runtime.hpp"  // NodeLog
 
 namespace corvus::graph {
 
@@ -135,7 +135,7 @@ struct StepOutcome {
   /// heartbeat says NODE_SAFE_MODE ("no command") until a step is flown normally again, and
   /// `safe_mode_reason` is logged once on entering it.
   bool safe_mode = false;
-  std::string safe_mode_reason;
+  std::string safe_mode_reason{};  // {}: no -Wmissing-field-initializers for StepOutcome{t}
 };
 
 }  // namespace corvus::graph

@@ -1,10 +1,10 @@
-#include "nodes/graph/small_body_messages.hpp"
+#include "nodes/step/small_body_messages.hpp"
 
 #include <cmath>
 #include <cstdint>
 
-#include "nodes/graph/message_checks.hpp"
-#include "nodes/graph/step_io.hpp"
+#include "nodes/step/message_checks.hpp"
+#include "nodes/step/step_io.hpp"
 #include "sim/small_body/waypoints.hpp"
 
 namespace corvus::graph {
@@ -434,12 +434,6 @@ sim::SmallBodyConfiguration to_small_body_configuration(const msg::FswConfig& m)
   c.duration_s = static_cast<double>(m.duration_ns()) / 1e9;
   return c;
 }
-
-}  // namespace corvus::graph
-
-#include "nodes/graph/small_body_nodes.hpp"
-
-namespace corvus::graph {
 
 int small_body_action_count(const policy::SmallBodySetup& setup) {
   return static_cast<int>(policy::small_body_action_names(setup.mdp.navigation_action).size());
