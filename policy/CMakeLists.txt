@@ -10,3 +10,8 @@ target_link_libraries(corvus_env PUBLIC corvus_sim corvus_shield corvus_executiv
 # Evaluation of policies on the in-process environments (`corvus eval`).
 add_library(corvus_eval STATIC ${CORVUS_EVAL_SOURCES})
 target_link_libraries(corvus_eval PUBLIC corvus_env nlohmann_json::nlohmann_json)
+
+# The policy layer's checks of a launch file's small_body nodes, which `corvus launch` hands the
+# launcher (launch::LaunchOptions::check_scenario_node).
+add_library(corvus_launch_checks STATIC ${CMAKE_CURRENT_SOURCE_DIR}/launch_checks.cpp)
+target_link_libraries(corvus_launch_checks PUBLIC corvus_launch PRIVATE corvus_env)

@@ -92,7 +92,7 @@ corvus_cli_refusal(bench_parent_option_before_subcommand
 # ---- corvus launch: the supervisor's unit tests link its library; a bad launch file is refused
 # with one line naming the file and the key, before anything starts.
 if(TARGET launch_test)
-  target_link_libraries(launch_test PRIVATE corvus_launch)
+  target_link_libraries(launch_test PRIVATE corvus_launch corvus_launch_checks)
 endif()
 set(LAUNCH_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data/launch)
 corvus_cli_refusal(launch_no_file "file is required" launch)

@@ -9,5 +9,5 @@ add_executable(corvus main.cpp eval_command.cpp bench_command.cpp bench_support.
 # source tree.
 target_compile_definitions(corvus PRIVATE CORVUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(corvus PRIVATE corvus_eval corvus_allocation_counter CLI11::CLI11 spdlog::spdlog)
-target_link_libraries(corvus PRIVATE corvus_launch)
+target_link_libraries(corvus PRIVATE corvus_launch corvus_launch_checks)
 target_link_libraries(corvus PRIVATE corvus_tools)

@@ -17,6 +17,7 @@
 #include "nodes/launch/launch_report.hpp"
 #include "nodes/launch/signal_pipe.hpp"
 #include "nodes/launch/supervisor.hpp"
+#include "policy/launch_checks.hpp"
 #include "sim/base/atomic_file.hpp"
 
 namespace corvus::cli {
@@ -53,6 +54,7 @@ launch::LaunchOptions launch_options(const LaunchCliOptions& cli) {
   if (const char* id = std::getenv("CORVUS_DOMAIN_ID"); id != nullptr && *id != '\0')
     o.environment_domain_id = id;
   if (const char* path = std::getenv("PATH"); path != nullptr) o.search_path = path;
+  o.check_scenario_node = policy::check_scenario_node;  // small_body: policy/launch_checks.hpp
   return o;
 }
 

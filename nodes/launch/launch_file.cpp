@@ -16,7 +16,6 @@
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/topics.hpp"
 #include "nodes/launch/node_schema.hpp"
-#include "policy/env/small_body_setup.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
 #include "sim/scenarios/topology.hpp"
@@ -31,19 +30,6 @@ namespace fs = std::filesystem;
 using config::ConfigError;
 using config::Document;
 using config::Section;
-
-// A small_body node's parameters that must agree with the setup every node flies: the
-// navigation mode serves the observation (policy/env/small_body_setup.hpp).
-void check_small_body_node(const NodeKind& kind, const ParameterSet& values,
-                           const policy::SmallBodySetup& setup) {
-  if (kind.name != "nav" || !values.has("mode") || values.text("mode") == "auto") return;
-  const std::string_view needed = policy::small_body_navigation_mode(setup.mdp.observation);
-  if (values.text("mode") != needed)
-    throw ConfigError(
-        "mode: '" + values.text("mode") + "' does not serve mdp.observation '" +
-        std::string(policy::small_body_observation_variant_name(setup.mdp.observation)) +
-        "' (it needs '" + std::string(needed) + "', or 'auto')");
-}
 
 bool is_executable_file(const fs::path& p) {
   std::error_code ec;
@@ -397,23 +383,19 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
       const std::string scenario = values.text("scenario");
       const std::vector<std::string> sets =
           values.has("set") ? values.strings("set") : std::vector<std::string>{};
-      std::optional<policy::SmallBodySetup> small_body;
+      // The scenario layer's own checks (small_body: policy/) come through the options' hook.
       try {
-        if (scenario == "earth_imaging" && !sets.empty())
-          (void)sim::load_earth_imaging_scenario("", sets);
-        else if (scenario == "small_body" && (!sets.empty() || e.kind->name == "nav"))
-          small_body = policy::load_small_body_setup("", sets);
+        if (scenario == "earth_imaging") {
+          if (!sets.empty()) (void)sim::load_earth_imaging_scenario("", sets);
+        } else if (options.check_scenario_node) {
+          options.check_scenario_node(std::string(e.kind->name), values, sets, scenario);
+        }
+      } catch (const ScenarioParameterError& err) {
+        throw ConfigError(out.file + ": nodes." + e.name + ".parameters." + err.what());
       } catch (const ConfigError& err) {
         const std::string where = params.has("set") ? "nodes." + e.name + ".parameters.set"
                                                     : std::string("parameters.set");
         throw ConfigError(out.file + ": " + where + ": " + err.what());
-      }
-      if (small_body) {
-        try {
-          check_small_body_node(*e.kind, values, *small_body);
-        } catch (const ConfigError& err) {
-          throw ConfigError(out.file + ": nodes." + e.name + ".parameters." + err.what());
-        }
       }
     }
     for (const ParamSpec& p : e.kind->parameters) taken_keys.insert(std::string(p.name));

@@ -26,9 +26,13 @@
 // existing key, e.g. --set nodes.sim.parameters.seed=7.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "nodes/launch/node_schema.hpp"
+#include "sim/config/yaml_config.hpp"
 
 namespace corvus::launch {
 
@@ -57,6 +61,24 @@ struct LaunchDescription {
   std::string resolved_yaml;  ///< the file with its overrides applied, for records of the run
 };
 
+/// Checks of a node's scenario that belong to a layer above the launcher (the small_body setup
+/// and its `mdp` section are policy/'s): called with the node's kind, its checked parameters, its
+/// `set` overrides and its scenario, for every node that has a `scenario` parameter and is not an
+/// earth_imaging one (the launcher checks those `set`s itself). Throws config::ConfigError for a
+/// bad `set` (the launcher names the file and where the sets are), ScenarioParameterError for a
+/// parameter of the node its scenario refuses. `corvus launch` sets policy::check_scenario_node
+/// (policy/launch_checks.hpp); unset, no such check is made.
+using ScenarioNodeCheck =
+    std::function<void(const std::string& kind, const ParameterSet& values,
+                       const std::vector<std::string>& sets, const std::string& scenario)>;
+
+/// A node parameter its scenario refuses, "mode: 'x' does not serve ..." (the launcher names the
+/// file and the node: "<file>: nodes.<name>.parameters.mode: ...").
+class ScenarioParameterError : public config::ConfigError {
+ public:
+  using config::ConfigError::ConfigError;
+};
+
 struct LaunchOptions {
   std::vector<std::string> sets;  ///< --set key.path=value
   std::string summary_path;       ///< --summary (relative: to the working directory)
@@ -69,6 +91,7 @@ struct LaunchOptions {
   std::string corvus_executable;                     ///< the `corvus` command (for --record)
   std::optional<std::string> environment_domain_id;  ///< the value of CORVUS_DOMAIN_ID, if set
   std::string search_path;                           ///< PATH, for `process` commands without a '/'
+  ScenarioNodeCheck check_scenario_node;  ///< the policy layer's checks (see ScenarioNodeCheck)
 };
 
 /// Loads, checks and resolves a launch file. Throws config::ConfigError with one line naming the

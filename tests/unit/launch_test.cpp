@@ -27,6 +27,7 @@
 #include "nodes/launch/signal_pipe.hpp"
 #include "nodes/launch/supervisor.hpp"
 #include "nodes/launch/unique_fd.hpp"
+#include "policy/launch_checks.hpp"
 #include "sim/config/yaml_config.hpp"
 
 namespace corvus::launch {
@@ -521,6 +522,7 @@ class LaunchFileTest : public ::testing::Test {
     o.corvus_executable = "/opt/corvus/bin/corvus";
     const char* path = std::getenv("PATH");
     o.search_path = path != nullptr ? path : "/usr/bin:/bin";
+    o.check_scenario_node = policy::check_scenario_node;  // as `corvus launch` sets it
     return o;
   }
 
