@@ -70,6 +70,43 @@ function(corvus_embed_text target fn)
   target_sources(${target} PRIVATE "${out}")
 endfunction()
 
+# corvus_headers(TARGET [DIRS folder...] [FILES header...]): the include tree of TARGET, made of
+# symbolic links in ${CMAKE_BINARY_DIR}/include/TARGET to the source folders and headers TARGET
+# owns (paths from the source root), on TARGET's include path (PUBLIC; PRIVATE for an
+# executable). Includes keep their spelling from the root ("sim/orbit/two_body.hpp") and resolve
+# only in targets that link the owner: no target has the source root on its include path, so a
+# wrong-way include (a lower layer including a higher one) fails to compile. The tree is laid anew
+# at every configure, so a header taken off a list is gone from it.
+function(corvus_headers target)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "DIRS;FILES")
+  set(root ${CMAKE_BINARY_DIR}/include/${target})
+  file(REMOVE_RECURSE ${root})  # removes the links, never what they point to
+  foreach(path IN LISTS arg_DIRS arg_FILES)
+    if(NOT EXISTS ${CMAKE_SOURCE_DIR}/${path})
+      message(FATAL_ERROR "corvus_headers(${target}): ${path} does not exist")
+    endif()
+    get_filename_component(parent ${root}/${path} DIRECTORY)
+    file(MAKE_DIRECTORY ${parent})
+    file(CREATE_LINK ${CMAKE_SOURCE_DIR}/${path} ${root}/${path} SYMBOLIC)
+  endforeach()
+  get_target_property(type ${target} TYPE)
+  if(type STREQUAL "EXECUTABLE")
+    target_include_directories(${target} PRIVATE ${root})
+  elseif(type STREQUAL "INTERFACE_LIBRARY")
+    target_include_directories(${target} INTERFACE ${root})
+  else()
+    target_include_directories(${target} PUBLIC ${root})
+  endif()
+endfunction()
+
+# Layers, each depending only on those before it (issue 13):
+#   corvus_sim                                   sim/: dynamics, scenarios, base utilities
+#   corvus_shield, _executive, _nav, _ground     node logic (no DDS), over corvus_sim
+#   corvus_msgs, corvus_dds, corvus_launch       the message set, the DDS layer, the launcher
+#   corvus_env, corvus_eval, corvus_ppo,         policy/: environments, observations, networks,
+#     corvus_launch_checks                         evaluation, the PPO trainer
+#   corvus_step, corvus_components               the step components and what they are written in
+#   corvus_graph, node executables, corvus       runners (DDS), the command, corvus_tools
 # Every executable (the corvus command, node executables, tests, benchmarks) goes to build/bin, so
 # `corvus launch` finds the node executables beside itself.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -1,86 +1,142 @@
-# Node logic libraries (no DDS) and the corvus command.
-file(GLOB CORVUS_SHIELD_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shield/*.cpp)
-list(REMOVE_ITEM CORVUS_SHIELD_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/shield/main.cpp)  # corvus-shield
-list(FILTER CORVUS_SHIELD_SOURCES EXCLUDE REGEX "_(node|components)\\.cpp$")  # node bodies (DDS) go with main.cpp
-add_library(corvus_shield STATIC ${CORVUS_SHIELD_SOURCES})
-target_include_directories(corvus_shield PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(corvus_shield PUBLIC corvus_sim yaml-cpp)
-file(GLOB CORVUS_SHIELD_SPECS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/shield/specs/*.yaml)
-corvus_embed_text(corvus_shield safety_spec_text ${CORVUS_SHIELD_SPECS})
+# Node logic libraries (no DDS, over corvus_sim), the DDS layer, the launcher, the step components
+# and the runners: the node executables and the corvus command.
 
-file(GLOB CORVUS_EXECUTIVE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/executive/*.cpp)
-list(REMOVE_ITEM CORVUS_EXECUTIVE_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/executive/main.cpp)  # corvus-executive
-list(FILTER CORVUS_EXECUTIVE_SOURCES EXCLUDE REGEX "_(node|components)\\.cpp$")  # node bodies (DDS) go with main.cpp
-add_library(corvus_executive STATIC ${CORVUS_EXECUTIVE_SOURCES})
-target_include_directories(corvus_executive PUBLIC ${CMAKE_SOURCE_DIR})
+# corvus_shield: the safety game, its specs and the shield that enforces it; logic only.
+add_library(corvus_shield STATIC
+  shield/safety_game.cpp
+  shield/safety_spec.cpp
+  shield/shield.cpp
+  shield/small_body_shield_inputs.cpp)
+corvus_headers(corvus_shield FILES
+  nodes/shield/earth_imaging_shield_inputs.hpp
+  nodes/shield/safety_game.hpp
+  nodes/shield/safety_spec.hpp
+  nodes/shield/shield.hpp
+  nodes/shield/small_body_shield_inputs.hpp)
+target_link_libraries(corvus_shield PUBLIC corvus_sim yaml-cpp)
+corvus_embed_text(corvus_shield safety_spec_text
+  ${CMAKE_CURRENT_SOURCE_DIR}/shield/specs/earth_imaging.yaml
+  ${CMAKE_CURRENT_SOURCE_DIR}/shield/specs/small_body.yaml)
+
+# corvus_executive: the mode executives of both scenarios and the imaging state machine; logic only.
+add_library(corvus_executive STATIC
+  executive/earth_imaging_executive.cpp
+  executive/imaging_fsm.cpp
+  executive/small_body_executive.cpp)
+corvus_headers(corvus_executive FILES
+  nodes/executive/earth_imaging_executive.hpp
+  nodes/executive/imaging_fsm.hpp
+  nodes/executive/mode_executive.hpp
+  nodes/executive/small_body_executive.hpp)
 target_link_libraries(corvus_executive PUBLIC corvus_sim)
 
 # corvus_ground: the ground segment's contact plan (DSN windows, outages in force); logic only.
-file(GLOB CORVUS_GROUND_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/ground/*.cpp)
-list(REMOVE_ITEM CORVUS_GROUND_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/ground/main.cpp)  # corvus-ground
-list(FILTER CORVUS_GROUND_SOURCES EXCLUDE REGEX "_(node|components)\\.cpp$")
-add_library(corvus_ground STATIC ${CORVUS_GROUND_SOURCES})
-target_include_directories(corvus_ground PUBLIC ${CMAKE_SOURCE_DIR})
+add_library(corvus_ground STATIC ground/ground_schedule.cpp)
+corvus_headers(corvus_ground FILES nodes/ground/ground_schedule.hpp)
 target_link_libraries(corvus_ground PUBLIC corvus_sim)
 
-# corvus_nav: the small-body EKF (logic only, no DDS); corvus-nav's main.cpp is the node.
-file(GLOB CORVUS_NAV_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/nav/*.cpp)
-list(REMOVE_ITEM CORVUS_NAV_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/nav/main.cpp)  # corvus-nav
-list(FILTER CORVUS_NAV_SOURCES EXCLUDE REGEX "_(node|components)\\.cpp$")  # node bodies (DDS) go with main.cpp
-add_library(corvus_nav STATIC ${CORVUS_NAV_SOURCES})
-target_include_directories(corvus_nav PUBLIC ${CMAKE_SOURCE_DIR})
+# corvus_nav: the small-body EKF; logic only.
+add_library(corvus_nav STATIC nav/ekf.cpp)
+corvus_headers(corvus_nav FILES nodes/nav/ekf.hpp)
 target_link_libraries(corvus_nav PUBLIC corvus_sim)
 
-if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/corvus/CMakeLists.txt)
-  add_subdirectory(corvus)
-endif()
-
-# ---- corvus_dds: the shared DDS layer (participant from the embedded loopback profile, topic
-# table, QoS table, typed writer/reader, heartbeat, shutdown, /dev/shm clean-up). Node main.cpp
-# files link it; node logic libraries never do. The message set (corvus_msgs) comes from idl/.
+# corvus_dds: the shared DDS layer (participant from the embedded loopback profile, topic table,
+# QoS table, typed writer/reader, heartbeat, shutdown, /dev/shm clean-up). Runners link it; node
+# logic libraries, policy/ and the step components never do. The message set (corvus_msgs) comes
+# from idl/.
 find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
-file(GLOB CORVUS_DDS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/dds/*.cpp)
-add_library(corvus_dds STATIC ${CORVUS_DDS_SOURCES})
-target_include_directories(corvus_dds PUBLIC ${CMAKE_SOURCE_DIR})
+add_library(corvus_dds STATIC
+  dds/heartbeat.cpp
+  dds/participant.cpp
+  dds/qos.cpp
+  dds/shm_cleanup.cpp
+  dds/shutdown.cpp
+  dds/status.cpp
+  dds/topics.cpp)
+corvus_headers(corvus_dds DIRS nodes/dds)
 target_link_libraries(corvus_dds PUBLIC corvus_msgs fastrtps fastcdr)
 corvus_embed_text(corvus_dds dds_profile_text ${CMAKE_CURRENT_SOURCE_DIR}/dds/profiles/corvus_loopback.xml)
-# ---- end corvus_dds
 
-# ---- corvus_launch: `corvus launch` — launch files checked against the node parameter schema
-# table (nodes/launch/node_schema.hpp, which node executables reuse for their own command lines)
-# and the process supervisor. No DDS entities: it links corvus_dds only for the /dev/shm clean-up
-# after a killed node and for the participant-id range a respawned node is given.
-file(GLOB CORVUS_LAUNCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/launch/*.cpp)
-add_library(corvus_launch STATIC ${CORVUS_LAUNCH_SOURCES})
-target_include_directories(corvus_launch PUBLIC ${CMAKE_SOURCE_DIR})
+# corvus_launch: `corvus launch` — launch files checked against the node parameter schema table
+# (nodes/launch/node_schema.hpp, which node executables reuse for their own command lines) and
+# the process supervisor. No DDS entities: it links corvus_dds only for the /dev/shm clean-up after
+# a killed node and for the participant-id range a respawned node is given. The checks of a
+# scenario above corvus_sim (small_body: policy/) come in through LaunchOptions.
+add_library(corvus_launch STATIC
+  launch/child_process.cpp
+  launch/launch_file.cpp
+  launch/launch_report.cpp
+  launch/line_prefixer.cpp
+  launch/node_schema.cpp
+  launch/signal_pipe.cpp
+  launch/supervisor.cpp
+  launch/unique_fd.cpp)
+corvus_headers(corvus_launch DIRS nodes/launch)
 target_link_libraries(corvus_launch PUBLIC corvus_sim yaml-cpp nlohmann_json::nlohmann_json
-                      PRIVATE corvus_dds corvus_env)
-# ---- end corvus_launch
+                      PRIVATE corvus_dds)
 
-# ---- corvus_tools: `corvus topic` (list, info, echo, hz) and `corvus bag` (record, info, play)
-# over the DDS layer: pass-through CDR endpoints, discovery of the graph, field reflection of the
-# message set, and rosbag2-layout sqlite3 bags.
-find_package(SQLite3 REQUIRED)
-file(GLOB CORVUS_TOOLS_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tools/*.cpp)
-add_library(corvus_tools STATIC ${CORVUS_TOOLS_SOURCES})
-target_include_directories(corvus_tools PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(corvus_tools PUBLIC corvus_dds SQLite::SQLite3 yaml-cpp)
-# ---- end corvus_tools
+# corvus_step: what the step components are written in, DDS-free: the step-component interface,
+# the node runtime (command line, logs, step gate, scenario loading) and the scenarios' message
+# checks and conversions.
+add_library(corvus_step STATIC
+  step/earth_imaging_messages.cpp
+  step/node_runtime.cpp
+  step/small_body_messages.cpp)
+corvus_headers(corvus_step DIRS nodes/step)
+target_link_libraries(corvus_step PUBLIC corvus_msgs corvus_launch corvus_env corvus_shield
+                      corvus_executive corvus_nav)
 
-# ---- corvus_graph and the node executables: the earth_imaging lockstep graph. corvus_graph is
-# the glue every node main.cpp shares (node command line via the launcher's schema, step gate,
-# message checks and conversions); the logic stays in the libraries above and in policy/.
-file(GLOB CORVUS_GRAPH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/graph/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/step/*.cpp)
-add_library(corvus_graph STATIC ${CORVUS_GRAPH_SOURCES})
-target_include_directories(corvus_graph PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(corvus_graph PUBLIC corvus_eval corvus_dds corvus_launch corvus_ground)
-foreach(kind sim nav policy shield executive ground)
-  # main.cpp and the scenario bodies it dispatches to (<scenario>_node.cpp).
-  file(GLOB node_bodies CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*_node.cpp
-       ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/*_components.cpp)
-  add_executable(corvus-${kind} ${CMAKE_CURRENT_SOURCE_DIR}/${kind}/main.cpp ${node_bodies})
-  target_link_libraries(corvus-${kind} PRIVATE corvus_graph)
+# corvus_components: the step components of nav, policy, shield and executive (both scenarios),
+# DDS-free; the graph runner (corvus_graph) makes them nodes.
+add_library(corvus_components STATIC
+  executive/executive_components.cpp
+  nav/nav_components.cpp
+  policy/policy_components.cpp
+  shield/shield_components.cpp)
+corvus_headers(corvus_components FILES
+  nodes/executive/executive_components.hpp
+  nodes/nav/nav_components.hpp
+  nodes/policy/policy_components.hpp
+  nodes/shield/shield_components.hpp)
+target_link_libraries(corvus_components PUBLIC corvus_step corvus_env corvus_shield
+                      corvus_executive corvus_nav)
+
+# corvus_graph: the runner every node executable shares (DDS endpoints of a node, the graph runner
+# of step components, the exact-step synchroniser, the paced schedule, the sim's /fsw/config
+# intake and mission statistics).
+add_library(corvus_graph STATIC
+  graph/mission_stats.cpp
+  graph/node_dds.cpp)
+corvus_headers(corvus_graph DIRS nodes/graph)
+target_link_libraries(corvus_graph PUBLIC corvus_step corvus_dds corvus_launch
+                      PRIVATE nlohmann_json::nlohmann_json)
+
+# The node executables corvus-<kind>: main.cpp and the scenario bodies it dispatches to.
+add_executable(corvus-sim sim/main.cpp sim/small_body_node.cpp)
+target_link_libraries(corvus-sim PRIVATE corvus_graph corvus_eval)
+add_executable(corvus-ground ground/main.cpp ground/small_body_node.cpp)
+target_link_libraries(corvus-ground PRIVATE corvus_graph corvus_ground)
+foreach(kind nav policy shield executive)
+  add_executable(corvus-${kind} ${kind}/main.cpp)
+  target_link_libraries(corvus-${kind} PRIVATE corvus_graph corvus_components)
 endforeach()
-# ---- end corvus_graph
+
+# corvus_tools: `corvus topic` (list, info, echo, hz) and `corvus bag` (record, info, play,
+# export) over the DDS layer: pass-through CDR endpoints, discovery of the graph, field reflection
+# of the message set, and rosbag2-layout sqlite3 bags.
+find_package(SQLite3 REQUIRED)
+add_library(corvus_tools STATIC
+  tools/bag_export.cpp
+  tools/bag_player.cpp
+  tools/bag_recorder.cpp
+  tools/bag_storage.cpp
+  tools/graph.cpp
+  tools/message_value.cpp
+  tools/raw_endpoint.cpp
+  tools/sqlite.cpp
+  tools/topic_tools.cpp)
+corvus_headers(corvus_tools DIRS nodes/tools)
+target_link_libraries(corvus_tools PUBLIC corvus_dds SQLite::SQLite3 yaml-cpp PRIVATE corvus_sim)
+
+add_subdirectory(corvus)

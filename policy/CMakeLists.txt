@@ -1,17 +1,46 @@
-# In-process environments and observation builders (shared by trainer, eval and the policy node).
-file(GLOB_RECURSE CORVUS_ENV_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/env/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/observation/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/network/*.cpp
-     ${CMAKE_CURRENT_SOURCE_DIR}/ppo/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/policy_file.cpp)
-file(GLOB CORVUS_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/eval/*.cpp)
-add_library(corvus_env STATIC ${CORVUS_ENV_SOURCES})
-target_include_directories(corvus_env PUBLIC ${CMAKE_SOURCE_DIR})
+# policy/: the in-process environments and what the trainer, the evaluation and the policy
+# component share, over the node logic libraries.
+
+# corvus_env: the in-process environments and their setups, the observation builders, the
+# networks (MLP, actor-critic, the policy runner) and policy files.
+add_library(corvus_env STATIC
+  env/earth_imaging_env.cpp
+  env/earth_imaging_setup.cpp
+  env/small_body_env.cpp
+  env/small_body_setup.cpp
+  env/training_env.cpp
+  network/actor_critic.cpp
+  network/mlp.cpp
+  network/policy_runner.cpp
+  observation/small_body_observation.cpp
+  policy_file.cpp)
+corvus_headers(corvus_env DIRS policy/env policy/network policy/observation
+               FILES policy/policy_file.hpp)
 target_link_libraries(corvus_env PUBLIC corvus_sim corvus_shield corvus_executive corvus_nav)
 
-# Evaluation of policies on the in-process environments (`corvus eval`).
-add_library(corvus_eval STATIC ${CORVUS_EVAL_SOURCES})
+# corvus_ppo: the PPO trainer (`corvus train`): the algorithm, its configuration, checkpoints and
+# the training log. Only the corvus command, tests and benchmarks that train link it.
+add_library(corvus_ppo STATIC
+  ppo/ppo.cpp
+  ppo/train_config.cpp
+  ppo/trainer.cpp
+  ppo/trainer_io.cpp)
+corvus_headers(corvus_ppo DIRS policy/ppo)
+target_link_libraries(corvus_ppo PUBLIC corvus_env)
+
+# corvus_eval: evaluation of policies on the in-process environments (`corvus eval`).
+add_library(corvus_eval STATIC
+  eval/earth_imaging_eval.cpp
+  eval/network_policy.cpp
+  eval/small_body_eval.cpp
+  eval/small_body_metrics.cpp
+  eval/small_body_policies.cpp
+  eval/small_body_report.cpp)
+corvus_headers(corvus_eval DIRS policy/eval)
 target_link_libraries(corvus_eval PUBLIC corvus_env nlohmann_json::nlohmann_json)
 
-# The policy layer's checks of a launch file's small_body nodes, which `corvus launch` hands the
-# launcher (launch::LaunchOptions::check_scenario_node).
-add_library(corvus_launch_checks STATIC ${CMAKE_CURRENT_SOURCE_DIR}/launch_checks.cpp)
+# corvus_launch_checks: the policy layer's checks of a launch file's small_body nodes, which
+# `corvus launch` hands the launcher (launch::LaunchOptions::check_scenario_node).
+add_library(corvus_launch_checks STATIC launch_checks.cpp)
+corvus_headers(corvus_launch_checks FILES policy/launch_checks.hpp)
 target_link_libraries(corvus_launch_checks PUBLIC corvus_launch PRIVATE corvus_env)

@@ -1,32 +1,72 @@
 # One GoogleTest executable per file in tests/unit; ctest runs every test case.
+# Each test names the libraries it uses. Every test also links corvus_allocation_counter (its
+# operator new counts allocations; allocation checks read it) and GoogleTest's main.
 include(GoogleTest)
-file(GLOB CORVUS_UNIT_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/*_test.cpp)
-foreach(src IN LISTS CORVUS_UNIT_TESTS)
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE corvus_eval corvus_allocation_counter GTest::gtest GTest::gtest_main)
+
+# corvus_test_support: tests/support (child processes and their environment, drills, episode
+# statistics), header-only.
+add_library(corvus_test_support INTERFACE)
+corvus_headers(corvus_test_support DIRS tests/support)
+
+function(corvus_test_executable dir name)
+  add_executable(${name} ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/${name}.cpp)
+  target_link_libraries(${name} PRIVATE ${ARGN} corvus_allocation_counter GTest::gtest
+                        GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE CORVUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-  # Tests of the DDS layer and the node graph (named dds_*, graph_*, topic_*, bag_*, launch_*).
-  if(name MATCHES "^(dds|graph|topic|bag|launch)_")
-    target_link_libraries(${name} PRIVATE corvus_dds)
-  endif()
-  # Tests of how the node graph starts and steps (graph_*) use the nodes' shared runtime.
-  if(name MATCHES "^graph_")
-    target_link_libraries(${name} PRIVATE corvus_graph)
-  endif()
-  # Tests of the inspection and recording tools (corvus topic, corvus bag; graph_tools_ runs them
-  # against the node graph).
-  if(name MATCHES "^(topic|bag|graph_tools)_")
-    target_link_libraries(${name} PRIVATE corvus_tools)
-  endif()
-  if(name MATCHES "^(dds|graph|topic|bag|launch)_")
-    # The DDS tests leave shared-memory port files their processes mapped: cleaned after them.
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
-                         FIXTURES_REQUIRED dds_shm)
-  else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
-  endif()
-endforeach()
+endfunction()
+
+# corvus_unit_test(NAME LIBRARIES...): tests/unit/NAME.cpp.
+function(corvus_unit_test name)
+  corvus_test_executable(unit ${name} ${ARGN})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endfunction()
+
+# corvus_integration_test(NAME LIBRARIES...): tests/unit/NAME.cpp, a test of several processes
+# (node executables, the corvus command) or of DDS. The DDS tests leave
+# shared-memory port files their processes mapped: cleaned after them (fixture dds_shm).
+function(corvus_integration_test name)
+  corvus_test_executable(unit ${name} ${ARGN})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
+                       FIXTURES_REQUIRED dds_shm)
+endfunction()
+
+corvus_unit_test(attitude_control_test corvus_sim)
+corvus_unit_test(attitude_test corvus_sim)
+corvus_unit_test(earth_imaging_env_test corvus_eval)
+corvus_unit_test(ekf_test corvus_nav)
+corvus_unit_test(gae_adam_test corvus_ppo)
+corvus_unit_test(ground_target_test corvus_sim)
+corvus_unit_test(imaging_fsm_test corvus_executive corvus_env)
+corvus_unit_test(mlp_kernels_test corvus_env)
+corvus_unit_test(orbit_test corvus_sim)
+corvus_unit_test(policy_file_test corvus_env)
+corvus_unit_test(ppo_gradient_test corvus_ppo)
+corvus_unit_test(ppo_trainer_test corvus_ppo)
+corvus_unit_test(scenario_config_test corvus_sim)
+corvus_unit_test(shield_test corvus_shield)
+corvus_unit_test(small_body_dynamics_test corvus_sim)
+corvus_unit_test(small_body_env_test corvus_eval corvus_ppo)
+corvus_unit_test(small_body_eval_test corvus_eval)
+corvus_unit_test(small_body_science_test corvus_sim)
+corvus_unit_test(small_body_sim_test corvus_sim)
+corvus_unit_test(sun_test corvus_sim)
+corvus_unit_test(time_test corvus_sim)
+corvus_unit_test(trained_policy_test corvus_eval corvus_test_support)
+corvus_unit_test(trained_small_body_policy_test corvus_eval corvus_test_support)
+
+corvus_integration_test(bag_export_test corvus_tools corvus_test_support)
+corvus_integration_test(bag_test corvus_tools corvus_test_support)
+corvus_integration_test(dds_layer_test corvus_dds corvus_test_support)
+corvus_integration_test(dds_transport_test corvus_dds corvus_test_support)
+corvus_integration_test(graph_drill_test corvus_dds corvus_sim corvus_test_support)
+corvus_integration_test(graph_outage_test corvus_dds)
+corvus_integration_test(graph_parity_test corvus_dds corvus_eval corvus_test_support)
+corvus_integration_test(graph_small_body_test corvus_dds corvus_eval corvus_test_support)
+corvus_integration_test(graph_start_test corvus_graph corvus_test_support)
+corvus_integration_test(graph_tools_test corvus_graph corvus_tools corvus_test_support)
+corvus_integration_test(launch_test corvus_launch corvus_launch_checks)
+corvus_integration_test(topic_tools_test corvus_tools)
+
 add_executable(corvus_test_shm_cleanup ${CMAKE_CURRENT_SOURCE_DIR}/shm_cleanup_main.cpp)
 target_link_libraries(corvus_test_shm_cleanup PRIVATE corvus_dds)
 add_test(NAME shm.cleanup_after_dds_tests COMMAND corvus_test_shm_cleanup)
@@ -89,11 +129,8 @@ corvus_cli_refusal(bench_small_body_missing_policy "--policy /nonexistent/policy
 corvus_cli_refusal(bench_parent_option_before_subcommand
                    "--set: an option of `corvus bench` itself" bench --set x=1 small_body)
 
-# ---- corvus launch: the supervisor's unit tests link its library; a bad launch file is refused
-# with one line naming the file and the key, before anything starts.
-if(TARGET launch_test)
-  target_link_libraries(launch_test PRIVATE corvus_launch corvus_launch_checks)
-endif()
+# ---- corvus launch: a bad launch file is refused with one line naming the file and the key,
+# before anything starts.
 set(LAUNCH_DATA ${CMAKE_CURRENT_SOURCE_DIR}/data/launch)
 corvus_cli_refusal(launch_no_file "file is required" launch)
 corvus_cli_refusal(launch_missing_file "/nonexistent/graph.yaml: cannot open the file"
@@ -129,11 +166,6 @@ corvus_cli_refusal(outage_bad_duration "outage inject --duration: expected sim s
 corvus_cli_refusal(outage_no_station "--station is required" outage inject --start 0)
 corvus_cli_refusal(outage_no_reader "0 reader\\(s\\) of /ground/outage matched within 0.2 s, expected 1"
                    outage inject --station all --start 0 --duration 10 --wait 0.2 --domain-id 186)
-
-# ---- small_body navigation: the EKF tests link the nav logic library.
-if(TARGET ekf_test)
-  target_link_libraries(ekf_test PRIVATE corvus_nav)
-endif()
 
 # ---- corvus topic / corvus bag: every bad argument is refused before any DDS entity exists.
 corvus_cli_refusal(topic_unknown "corvus topic: unknown topic '/sim/clok' \\(corvus topics: /sim/clock, "

@@ -1,13 +1,21 @@
-# The `corvus` command: one executable with verbs, as `ros2` has.
+# corvus_allocation_counter: counts heap allocations (a replacement operator new), for the
+# allocation checks of tests and benchmarks.
 add_library(corvus_allocation_counter STATIC allocation_counter.cpp)
-target_include_directories(corvus_allocation_counter PUBLIC ${CMAKE_SOURCE_DIR})
+corvus_headers(corvus_allocation_counter FILES nodes/corvus/allocation_counter.hpp)
 
+# The `corvus` command: one executable with verbs, as `ros2` has. The top layer: it trains
+# (corvus_ppo), evaluates, launches, inspects and benchmarks.
 add_executable(corvus main.cpp eval_command.cpp bench_command.cpp bench_support.cpp dds_bench.cpp
                       small_body_bench.cpp train_command.cpp launch_command.cpp topic_command.cpp
                       bag_command.cpp outage_command.cpp)
+corvus_headers(corvus FILES
+  nodes/corvus/bench_support.hpp
+  nodes/corvus/commands.hpp
+  nodes/corvus/dds_bench.hpp
+  nodes/corvus/small_body_bench.hpp
+  nodes/corvus/tool_verb.hpp)
 # `corvus bench graph` and `bench small_body` default to the launch files and policies of this
 # source tree.
 target_compile_definitions(corvus PRIVATE CORVUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(corvus PRIVATE corvus_eval corvus_allocation_counter CLI11::CLI11 spdlog::spdlog)
-target_link_libraries(corvus PRIVATE corvus_launch corvus_launch_checks)
-target_link_libraries(corvus PRIVATE corvus_tools)
+target_link_libraries(corvus PRIVATE corvus_eval corvus_ppo corvus_launch corvus_launch_checks
+                      corvus_tools corvus_allocation_counter CLI11::CLI11 spdlog::spdlog)
