@@ -1,4 +1,6 @@
-# One GoogleTest executable per file in tests/unit; ctest runs every test case.
+# One GoogleTest executable per file; ctest runs every test case.
+#   tests/unit:        one process, no DDS: a library or a component alone
+#   tests/integration: several processes (node executables, the corvus command) or DDS
 # Each test names the libraries it uses. Every test also links corvus_allocation_counter (its
 # operator new counts allocations; allocation checks read it) and GoogleTest's main.
 include(GoogleTest)
@@ -21,11 +23,10 @@ function(corvus_unit_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endfunction()
 
-# corvus_integration_test(NAME LIBRARIES...): tests/unit/NAME.cpp, a test of several processes
-# (node executables, the corvus command) or of DDS. The DDS tests leave
+# corvus_integration_test(NAME LIBRARIES...): tests/integration/NAME.cpp. The DDS tests leave
 # shared-memory port files their processes mapped: cleaned after them (fixture dds_shm).
 function(corvus_integration_test name)
-  corvus_test_executable(unit ${name} ${ARGN})
+  corvus_test_executable(integration ${name} ${ARGN})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
                        FIXTURES_REQUIRED dds_shm)
 endfunction()

@@ -8,9 +8,9 @@
 // generated code stays the only decoder, and a table cannot drift silently from the IDL:
 //   - each entry is CORVUS_FIELD(name): the printed name is the accessor's name, and the accessor
 //     must exist with a printable type, or this header does not compile;
-//   - a missing or misplaced field is caught by tests/unit/topic_tools_test.cpp, which serializes
-//     every topic's message through this table and requires the bytes to equal the generated
-//     serializer's, field for field.
+//   - a missing or misplaced field is caught by tests/integration/topic_tools_test.cpp, which
+//     serializes every topic's message through this table and requires the bytes to equal the
+//     generated serializer's, field for field.
 //
 // reflect(m, v) calls v(name, field) for each field, where field is a reference to the member
 // (const when m is const). Fields are primitives, eprosima::fastrtps::fixed_string, std::array,

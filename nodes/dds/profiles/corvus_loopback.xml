@@ -21,7 +21,7 @@
     - Discovery reaches other participants through the loopback initial peer 127.0.0.1 (ports are
       derived from the domain id for participant ids 0 .. maxInitialPeersRange-1) instead of
       multicast.
-  tests/unit/dds_layer_test.cpp checks all of this on a live participant.
+  tests/integration/dds_layer_test.cpp checks all of this on a live participant.
 -->
 <dds>
   <profiles xmlns="http://www.eprosima.com/XMLSchemas/fastRTPS_Profiles">
