@@ -425,9 +425,10 @@ void expect_topology_of_running_graph(const std::string& scenario, const fs::pat
       std::sort(found.begin(), found.end());
       EXPECT_EQ(found, expected) << scenario << " " << info.name
                                  << (reading ? " readers" : " writers");
+      // The count a step writer waits for, against the readers discovery found.
       if (reading) {
         EXPECT_EQ(corvus::graph::step_reader_count(scenario, info.name),
-                  static_cast<int>(expected.size()));
+                  static_cast<int>(found.size()));
       }
     }
   }
