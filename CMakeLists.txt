@@ -101,6 +101,7 @@ endfunction()
 
 # Layers, each depending only on those before it (issue 13):
 #   corvus_sim                                   sim/: dynamics, scenarios, base utilities
+#   corvus_optimize                              optimize/: a transcription's optimum (NLopt)
 #   corvus_shield, _executive, _nav, _ground     node logic (no DDS), over corvus_sim
 #   corvus_msgs, corvus_dds, corvus_launch       the message set, the DDS layer, the launcher
 #   corvus_env, corvus_eval, corvus_ppo,         policy/: environments, observations, networks,
@@ -114,6 +115,7 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 enable_testing()
 
 add_subdirectory(sim)
+add_subdirectory(optimize)
 add_subdirectory(idl)
 add_subdirectory(nodes)
 add_subdirectory(policy)

@@ -7,7 +7,7 @@ corvus_headers(corvus_allocation_counter FILES nodes/corvus/allocation_counter.h
 # (corvus_ppo), evaluates, launches, inspects and benchmarks.
 add_executable(corvus main.cpp eval_command.cpp bench_command.cpp bench_support.cpp dds_bench.cpp
                       small_body_bench.cpp train_command.cpp launch_command.cpp topic_command.cpp
-                      bag_command.cpp outage_command.cpp)
+                      bag_command.cpp outage_command.cpp optimize_command.cpp)
 corvus_headers(corvus FILES
   nodes/corvus/bench_support.hpp
   nodes/corvus/commands.hpp
@@ -18,4 +18,5 @@ corvus_headers(corvus FILES
 # source tree.
 target_compile_definitions(corvus PRIVATE CORVUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_link_libraries(corvus PRIVATE corvus_eval corvus_ppo corvus_launch corvus_launch_checks
-                      corvus_tools corvus_allocation_counter CLI11::CLI11 spdlog::spdlog)
+                      corvus_tools corvus_allocation_counter corvus_optimize CLI11::CLI11
+                      spdlog::spdlog)

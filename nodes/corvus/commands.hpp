@@ -16,5 +16,6 @@ Command add_launch_command(CLI::App& app);
 Command add_topic_command(CLI::App& app);
 Command add_bag_command(CLI::App& app);
 Command add_outage_command(CLI::App& app);
+Command add_optimize_command(CLI::App& app);
 
 }  // namespace corvus::cli

@@ -8,6 +8,7 @@
 
 #include "nodes/corvus/commands.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
+#include "optimize/low_thrust_optimum.hpp"
 #include "policy/eval/low_thrust_eval.hpp"
 #include "policy/eval/network_policy.hpp"
 #include "policy/eval/small_body_eval.hpp"
@@ -109,6 +110,18 @@ int run_low_thrust_eval(const EvalOptions& opts, bool policy_file, bool shield_g
   policy::LowThrustEvalResult result =
       policy::evaluate_low_thrust(env, *pi, opts.episodes, opts.seed);
   result.shield_enabled = shield;
+  // The optimality gap of a policy file against the optimum of the problem it flew (issue 14):
+  // only the unperturbed transcription has a deterministic optimum.
+  if (policy_file && scenario.environment == sim::LowThrustEnvironment::unperturbed) {
+    optimize::LowThrustOptimumOptions o;
+    o.terminal_tolerance = scenario.success_tolerance;
+    const optimize::LowThrustOptimum best = optimize::optimize_low_thrust(scenario, o);
+    if (!best.converged)
+      throw std::runtime_error("the optimum for the optimality gap did not converge (" +
+                               best.status + ")");
+    result.optimum = policy::LowThrustOptimumReference{
+        best.final_mass * scenario.units.mass_kg, o.terminal_tolerance, "nlopt_slsqp"};
+  }
   std::fputs(policy::format_low_thrust_summary(result).c_str(), stdout);
   return report(opts, policy_file, policy::low_thrust_eval_json(result), result.episodes);
 }

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   const corvus::cli::Command topic = corvus::cli::add_topic_command(app);
   const corvus::cli::Command bag = corvus::cli::add_bag_command(app);
   const corvus::cli::Command outage = corvus::cli::add_outage_command(app);
+  const corvus::cli::Command optimize = corvus::cli::add_optimize_command(app);
   std::string verbs;
   bool known = false;
   for (const CLI::App* sub : app.get_subcommands({})) {
@@ -45,6 +46,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("topic")) return topic();
     if (app.got_subcommand("bag")) return bag();
     if (app.got_subcommand("outage")) return outage();
+    if (app.got_subcommand("optimize")) return optimize();
   } catch (const corvus::config::ConfigError& e) {
     std::fprintf(stderr, "corvus: %s\n", e.what());
     return 2;

@@ -61,7 +61,12 @@ LowThrustMetricsAccumulator::LowThrustMetricsAccumulator(std::uint64_t seed,
     : velocity_m_s_(scenario.units.velocity_km_s * 1e3), mass_kg_(scenario.units.mass_kg) {
   m_.seed = seed;
   m_.final_mass_kg = mass_kg_;
-  m_.impulse_m_s.reserve(static_cast<std::size_t>(scenario.segments) + 1);
+  const auto n = static_cast<std::size_t>(scenario.segments);
+  m_.impulse_m_s.reserve(n + 1);
+  m_.delta_v_m_s.reserve(n + 1);
+  m_.position_au.reserve(n + 1);
+  m_.position_au.push_back(
+      {scenario.earth_position.x(), scenario.earth_position.y(), scenario.earth_position.z()});
 }
 
 void LowThrustMetricsAccumulator::add(const sim::LowThrustStepInfo& info) {
@@ -72,10 +77,16 @@ void LowThrustMetricsAccumulator::add(const sim::LowThrustStepInfo& info) {
   m_.impulse_violation += o.impulse_violation;
   m_.shield_overrides += info.shield_override ? 1 : 0;
   m_.missed_thrust_steps += r.missed_thrust ? 1 : 0;
+  if (r.missed_thrust && m_.missed_thrust_start < 0) m_.missed_thrust_start = static_cast<int>(r.step);
   m_.impulse_m_s.push_back(r.applied.norm() * velocity_m_s_);
+  const Eigen::Vector3d u = r.applied * velocity_m_s_;
+  m_.delta_v_m_s.push_back({u.x(), u.y(), u.z()});
+  m_.position_au.push_back({r.position_after.x(), r.position_after.y(), r.position_after.z()});
   m_.final_mass_kg = r.mass_after * mass_kg_;
   if (r.final) {
     m_.impulse_m_s.push_back(r.rendezvous.delta_v.norm() * velocity_m_s_);
+    const Eigen::Vector3d dv = r.rendezvous.delta_v * velocity_m_s_;
+    m_.delta_v_m_s.push_back({dv.x(), dv.y(), dv.z()});
     m_.position_error = o.terminal_error.position;
     m_.velocity_error = o.terminal_error.velocity;
     m_.success = o.success;
@@ -94,6 +105,7 @@ LowThrustEvalResult evaluate_low_thrust(LowThrustEnv& env, LowThrustPolicy& poli
   result.policy = policy.name();
   result.environment = std::string(sim::low_thrust_environment_name(env.scenario().environment));
   result.success_tolerance = env.scenario().success_tolerance;
+  result.initial_mass_kg = env.scenario().units.mass_kg;
   for (int e = 0; e < episodes; ++e) {
     const std::uint64_t s = seed + static_cast<std::uint64_t>(e);
     policy.begin_episode(s);
@@ -140,7 +152,10 @@ std::string low_thrust_eval_json(const LowThrustEvalResult& r) {
     je["impulse_violation"] = e.impulse_violation;
     je["shield_overrides"] = e.shield_overrides;
     je["missed_thrust_steps"] = e.missed_thrust_steps;
+    je["missed_thrust_start"] = e.missed_thrust_start;
     je["impulse_m_s"] = e.impulse_m_s;
+    je["delta_v_m_s"] = e.delta_v_m_s;
+    je["position_au"] = e.position_au;
     char hash[17];
     std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(e.trajectory_hash));
     je["trajectory_hash"] = hash;
@@ -158,6 +173,19 @@ std::string low_thrust_eval_json(const LowThrustEvalResult& r) {
   agg["success_rate"] =
       r.episodes.empty() ? 0.0 : static_cast<double>(successes) / r.episodes.size();
   j["aggregate"] = agg;
+  if (r.optimum) {
+    const double mean_mass = aggregate(mass).mean;
+    const double m0 = r.initial_mass_kg;
+    j["optimum"] = {
+        {"solver", r.optimum->solver},
+        {"terminal_tolerance", r.optimum->terminal_tolerance},
+        {"final_mass_kg", r.optimum->final_mass_kg},
+        {"gap_kg", r.optimum->final_mass_kg - mean_mass},
+        {"gap_percent", 100.0 * (r.optimum->final_mass_kg - mean_mass) / r.optimum->final_mass_kg},
+        {"propellant_excess_percent",
+         100.0 * ((m0 - mean_mass) - (m0 - r.optimum->final_mass_kg)) /
+             (m0 - r.optimum->final_mass_kg)}};
+  }
   j["episodes"] = eps;
   return j.dump(2) + "\n";
 }
@@ -187,7 +215,17 @@ std::string format_low_thrust_summary(const LowThrustEvalResult& r) {
                 r.episodes.size(), m.mean, m.std, a.mean, a.std, b.mean, b.std,
                 r.episodes.empty() ? 0.0 : 100.0 * successes / r.episodes.size(),
                 r.success_tolerance);
-  return text;
+  std::string out = text;
+  if (r.optimum) {
+    const double gap = r.optimum->final_mass_kg - m.mean;
+    std::snprintf(text, sizeof text,
+                  "  optimum         %.2f kg (corvus optimize, %s, tolerance %g): gap %.2f kg "
+                  "(%.2f %%)\n",
+                  r.optimum->final_mass_kg, r.optimum->solver.c_str(),
+                  r.optimum->terminal_tolerance, gap, 100.0 * gap / r.optimum->final_mass_kg);
+    out += text;
+  }
+  return out;
 }
 
 }  // namespace corvus::policy

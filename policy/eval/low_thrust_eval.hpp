@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -41,7 +42,10 @@ struct LowThrustEpisodeMetrics {
   double impulse_violation = 0.0;  ///< Σ e_u (eq. 25), non-dimensional
   int shield_overrides = 0;
   int missed_thrust_steps = 0;
+  int missed_thrust_start = -1;     ///< k̂, the first missed segment (−1: none; Fig. 5)
   std::vector<double> impulse_m_s;  ///< |u_k| of each segment, then |ΔV_N|
+  std::vector<std::array<double, 3>> delta_v_m_s;  ///< u_k of each segment, then ΔV_N (Fig. 2)
+  std::vector<std::array<double, 3>> position_au;  ///< r_0 … r_N in r̄ (Figs 2, 4)
   std::uint64_t trajectory_hash = 0;
 };
 
@@ -58,12 +62,22 @@ class LowThrustMetricsAccumulator {
   double mass_kg_;
 };
 
+/// The deterministic optimum of the same transcription (`corvus optimize`), against which eval
+/// states a policy's optimality gap.
+struct LowThrustOptimumReference {
+  double final_mass_kg = 0.0;
+  double terminal_tolerance = 0.0;
+  std::string solver;
+};
+
 struct LowThrustEvalResult {
   std::string policy;
   std::string environment;
   bool shield_enabled = false;
   double success_tolerance = 1e-3;  ///< the scenario's, on both relative errors
+  double initial_mass_kg = 0.0;     ///< m0
   std::vector<LowThrustEpisodeMetrics> episodes;
+  std::optional<LowThrustOptimumReference> optimum;  ///< unperturbed runs of a policy file
 };
 
 /// Runs `episodes` episodes with seeds seed, seed+1, ...

@@ -71,6 +71,7 @@ void LowThrustSim::advance(const Eigen::Vector3d& commanded) {
   telemetry_.max_impulse =
       low_thrust::max_impulse(scenario_.max_thrust, next.mass, scenario_.segment_time());
   r.mass_after = next.mass;
+  r.position_after = next.position;
   hash_.add(r.applied);
   add_boundary_to_hash();
   if (k + 1 == scenario_.segments) {

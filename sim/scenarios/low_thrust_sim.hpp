@@ -33,6 +33,7 @@ struct LowThrustStepRecord {
   double max_impulse = 0.0;           ///< ΔV_max,k
   double mass_before = 0.0;           ///< m_k
   double mass_after = 0.0;            ///< m_{k+1}, or m_f after the final impulse at k+1 = N
+  Eigen::Vector3d position_after = Eigen::Vector3d::Zero();  ///< r_{k+1}
   bool final = false;                 ///< k + 1 = N: the final impulse was applied
   low_thrust::Rendezvous rendezvous;  ///< the final impulse and state (when final)
 };
