@@ -8,7 +8,7 @@ find_package(fastcdr REQUIRED)
 find_package(fastrtps REQUIRED)
 find_program(FASTDDSGEN_EXECUTABLE fastddsgen REQUIRED)
 
-set(CORVUS_IDL_FILES common.idl fsw.idl ground.idl health.idl nav.idl policy.idl shield.idl sim.idl)
+set(CORVUS_IDL_FILES common.idl fault.idl fsw.idl ground.idl health.idl nav.idl policy.idl shield.idl sim.idl)
 list(TRANSFORM CORVUS_IDL_FILES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/)
 
 set(CORVUS_MSGS_INCLUDE_DIR ${CMAKE_CURRENT_BINARY_DIR}/generated)

@@ -7,7 +7,8 @@ corvus_headers(corvus_allocation_counter FILES nodes/corvus/allocation_counter.h
 # (corvus_ppo), evaluates, launches, inspects and benchmarks.
 add_executable(corvus main.cpp eval_command.cpp bench_command.cpp bench_support.cpp dds_bench.cpp
                       small_body_bench.cpp train_command.cpp launch_command.cpp topic_command.cpp
-                      bag_command.cpp outage_command.cpp optimize_command.cpp)
+                      bag_command.cpp outage_command.cpp optimize_command.cpp
+                      fault_command.cpp)
 corvus_headers(corvus FILES
   nodes/corvus/bench_support.hpp
   nodes/corvus/commands.hpp

@@ -17,5 +17,6 @@ Command add_topic_command(CLI::App& app);
 Command add_bag_command(CLI::App& app);
 Command add_outage_command(CLI::App& app);
 Command add_optimize_command(CLI::App& app);
+Command add_fault_command(CLI::App& app);
 
 }  // namespace corvus::cli

@@ -3,6 +3,7 @@
 // of Sec. IV.D in process and the Sec. IV.F probabilities by ||diag P||).
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -34,6 +35,9 @@ struct EvalOptions {
   bool record_score = false;
   std::vector<std::string> outages;  // small_body: STATION:START_S:DURATION_S
   std::vector<int> remove_windows;   // small_body: 1-based windows of the prescribed schedule
+  std::optional<int> missed_thrust_start_step;  // low_thrust: an injected missed-thrust event
+  int missed_thrust_steps = 1;
+  bool missed_thrust_steps_given = false;
 };
 
 /// Stores the mean return as the policy file's evaluation score (--record-score).
@@ -103,7 +107,17 @@ int run_low_thrust_eval(const EvalOptions& opts, bool policy_file, bool shield_g
   const sim::LowThrustScenario scenario =
       sim::load_low_thrust_scenario(opts.scenario_file, opts.overrides);
   const bool shield = shield_given && opts.shield == "on";
-  policy::LowThrustEnv env(scenario, policy::LowThrustEnvOptions{shield});
+  policy::LowThrustEnvOptions env_options{shield};
+  if (opts.missed_thrust_start_step) {
+    if (*opts.missed_thrust_start_step >= scenario.segments)
+      throw config::ConfigError("--missed-thrust-start-step: expected a segment below N = " +
+                                std::to_string(scenario.segments));
+    env_options.missed_thrust_fault =
+        sim::low_thrust::MissedThrust{*opts.missed_thrust_start_step, opts.missed_thrust_steps};
+  } else if (opts.missed_thrust_steps_given) {
+    throw config::ConfigError("--missed-thrust-steps: given without --missed-thrust-start-step");
+  }
+  policy::LowThrustEnv env(scenario, env_options);
   std::unique_ptr<policy::LowThrustPolicy> pi =
       policy_file ? policy::make_low_thrust_network_policy(opts.policy, true)
                   : policy::make_low_thrust_coast_policy();
@@ -112,7 +126,8 @@ int run_low_thrust_eval(const EvalOptions& opts, bool policy_file, bool shield_g
   result.shield_enabled = shield;
   // The optimality gap of a policy file against the optimum of the problem it flew (issue 14):
   // only the unperturbed transcription has a deterministic optimum.
-  if (policy_file && scenario.environment == sim::LowThrustEnvironment::unperturbed) {
+  if (policy_file && scenario.environment == sim::LowThrustEnvironment::unperturbed &&
+      !env_options.missed_thrust_fault) {
     optimize::LowThrustOptimumOptions o;
     o.terminal_tolerance = scenario.success_tolerance;
     const optimize::LowThrustOptimum best = optimize::optimize_low_thrust(scenario, o);
@@ -167,8 +182,21 @@ Command add_eval_command(CLI::App& app) {
                   "small_body: remove downlink window N (1-based) of the prescribed schedule, "
                   "all stations (Sec. IV.D removes the third); repeatable")
       ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll);
+  cmd->add_option("--missed-thrust-start-step", opts->missed_thrust_start_step,
+                  "low_thrust: inject a missed-thrust event from this segment in every episode "
+                  "(as /fault/thruster and the ground's missed_thrust_start_step do)")
+      ->check(CLI::Range(0, 1'000'000'000));
+  CLI::Option* mte_steps =
+      cmd->add_option("--missed-thrust-steps", opts->missed_thrust_steps,
+                      "low_thrust: the injected event's length in segments")
+          ->check(CLI::Range(1, 10'000))
+          ->capture_default_str();
 
-  return [opts, shield_option]() {
+  return [opts, shield_option, mte_steps]() {
+    opts->missed_thrust_steps_given = mte_steps->count() > 0;
+    if (opts->scenario != "low_thrust" && (opts->missed_thrust_start_step || opts->missed_thrust_steps_given))
+      throw config::ConfigError("--missed-thrust-start-step/--missed-thrust-steps: only for "
+                                "--scenario low_thrust");
     const bool policy_file = opts->policy != "random" && opts->policy != "baseline";
     if (opts->record_score && !policy_file)
       throw config::ConfigError("--record-score: needs --policy to be a policy file");

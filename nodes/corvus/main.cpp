@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   const corvus::cli::Command bag = corvus::cli::add_bag_command(app);
   const corvus::cli::Command outage = corvus::cli::add_outage_command(app);
   const corvus::cli::Command optimize = corvus::cli::add_optimize_command(app);
+  const corvus::cli::Command fault = corvus::cli::add_fault_command(app);
   std::string verbs;
   bool known = false;
   for (const CLI::App* sub : app.get_subcommands({})) {
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
     if (app.got_subcommand("bag")) return bag();
     if (app.got_subcommand("outage")) return outage();
     if (app.got_subcommand("optimize")) return optimize();
+    if (app.got_subcommand("fault")) return fault();
   } catch (const corvus::config::ConfigError& e) {
     std::fprintf(stderr, "corvus: %s\n", e.what());
     return 2;

@@ -11,6 +11,7 @@
 #include <string>
 #include <string_view>
 
+#include "corvus/msg/faultPubSubTypes.h"
 #include "corvus/msg/fswPubSubTypes.h"
 #include "corvus/msg/groundPubSubTypes.h"
 #include "corvus/msg/healthPubSubTypes.h"
@@ -63,18 +64,20 @@ inline constexpr Topic<msg::SchedulePubSubType> ground_schedule{
     {"/ground/schedule", "rt/ground/schedule", "corvus::msg::dds_::Schedule_", QosKind::configuration}};
 inline constexpr Topic<msg::OutagePubSubType> ground_outage{
     {"/ground/outage", "rt/ground/outage", "corvus::msg::dds_::Outage_", QosKind::event}};
+inline constexpr Topic<msg::ThrusterFaultPubSubType> fault_thruster{
+    {"/fault/thruster", "rt/fault/thruster", "corvus::msg::dds_::ThrusterFault_", QosKind::event}};
 inline constexpr Topic<msg::HeartbeatPubSubType> health_heartbeat{
     {"/health/heartbeat", "rt/health/heartbeat", "corvus::msg::dds_::Heartbeat_", QosKind::heartbeat}};
 // clang-format on
 }  // namespace topics
 
 /// Every topic of the graph, in the order of DESIGN.md.
-inline constexpr std::array<TopicInfo, 13> all_topics = {
+inline constexpr std::array<TopicInfo, 14> all_topics = {
     topics::sim_clock.info,       topics::sim_measurement.info, topics::sim_resources.info,
     topics::sim_science.info,     topics::sim_truth.info,       topics::nav_estimate.info,
     topics::policy_request.info,  topics::shield_command.info,  topics::shield_event.info,
     topics::fsw_config.info,      topics::ground_schedule.info, topics::ground_outage.info,
-    topics::health_heartbeat.info};
+    topics::fault_thruster.info,  topics::health_heartbeat.info};
 
 /// Calls f(topic) with each typed topic constant (generic tools: echo, record, tests).
 template <class F>
@@ -91,6 +94,7 @@ void for_each_topic(F&& f) {
   f(topics::fsw_config);
   f(topics::ground_schedule);
   f(topics::ground_outage);
+  f(topics::fault_thruster);
   f(topics::health_heartbeat);
 }
 

@@ -56,6 +56,8 @@ constexpr const auto& topic_of() {
     return t::ground_schedule;
   else if constexpr (std::is_same_v<M, msg::Outage>)
     return t::ground_outage;
+  else if constexpr (std::is_same_v<M, msg::ThrusterFault>)
+    return t::fault_thruster;
   else
     static_assert(sizeof(M) == 0, "no topic carries this message type");
 }
@@ -66,7 +68,8 @@ constexpr bool same_topic_names() {
 }
 static_assert(same_topic_names<msg::Clock, msg::Measurement, msg::Resources, msg::Science,
                                msg::Truth, msg::Estimate, msg::Request, msg::Command,
-                               msg::ShieldEvent, msg::FswConfig, msg::Schedule, msg::Outage>());
+                               msg::ShieldEvent, msg::FswConfig, msg::Schedule, msg::Outage,
+                               msg::ThrusterFault>());
 
 template <class M>
 using PubSubOf = typename std::remove_cvref_t<decltype(topic_of<M>())>::PubSubType;

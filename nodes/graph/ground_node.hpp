@@ -15,12 +15,14 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <tuple>
 #include <type_traits>
 #include <vector>
 
+#include "corvus/msg/fault.h"
 #include "corvus/msg/ground.h"
 #include "corvus/msg/health.h"
 #include "corvus/msg/sim.h"
@@ -45,9 +47,15 @@ template <class G>
 int run_ground_node(const launch::NodeArguments& args, NodeLog& log, G& g) {
   const auto latched_decl = latched_of(g);
   const auto out_decl = g.outputs();
-  static_assert(std::is_same_v<std::remove_cvref_t<decltype(out_decl)>,
-                               std::tuple<Output<msg::Schedule>, Output<msg::Outage>>>,
-                "a ground component writes /ground/schedule, then /ground/outage");
+  constexpr bool writes_faults = requires { g.scripted_faults(); };
+  using Outs = std::remove_cvref_t<decltype(out_decl)>;
+  static_assert(
+      writes_faults
+          ? std::is_same_v<Outs, std::tuple<Output<msg::Schedule>, Output<msg::Outage>,
+                                            Output<msg::ThrusterFault>>>
+          : std::is_same_v<Outs, std::tuple<Output<msg::Schedule>, Output<msg::Outage>>>,
+      "a ground component writes /ground/schedule, then /ground/outage (and, with scripted "
+      "faults, /fault/thruster)");
   {
     std::vector<DeclaredRead> reads{{"/sim/clock", sim::ReadKind::clock}};
     add_reads(latched_decl, sim::ReadKind::latched, reads);
@@ -96,6 +104,22 @@ int run_ground_node(const launch::NodeArguments& args, NodeLog& log, G& g) {
     if (!outage_w.publish(announced)) {
       log.error("publishing /ground/outage " + std::to_string(i + 1) + " failed");
       return 1;
+    }
+  }
+  // The scripted thruster faults, then the marker that they are all out (the sim waits for it).
+  // The writer lives as long as the node: its TRANSIENT_LOCAL history reaches a late sim.
+  std::unique_ptr<dds::Writer<PubSubOf<msg::ThrusterFault>>> fault_w;
+  if constexpr (writes_faults) {
+    fault_w = std::make_unique<dds::Writer<PubSubOf<msg::ThrusterFault>>>(
+        participant, topic_of<msg::ThrusterFault>());
+    msg::ThrusterFault fault;
+    for (const msg::ThrusterFault& f : g.scripted_faults()) {
+      fault = f;
+      fault.header().source() = args.name.c_str();
+      if (!fault_w->publish(fault)) {
+        log.error("publishing /fault/thruster " + std::to_string(f.fault_id()) + " failed");
+        return 1;
+      }
     }
   }
   if (!publish_schedule()) return 1;

@@ -66,6 +66,58 @@ std::string EarthImagingGroundComponent::revision_line() const {
          " outage(s)";
 }
 
+// ---- low_thrust ---------------------------------------------------------------------------------
+
+namespace {
+std::optional<sim::low_thrust::MissedThrust> scripted_missed_thrust(const launch::ParameterSet& p) {
+  if (!p.has("missed_thrust_start_step")) {
+    if (p.has("missed_thrust_steps"))
+      throw config::ConfigError("ground missed_thrust_steps: given without missed_thrust_start_step");
+    return std::nullopt;
+  }
+  const auto start = p.unsigned_integer("missed_thrust_start_step");
+  const auto steps = p.has("missed_thrust_steps") ? p.unsigned_integer("missed_thrust_steps") : 1;
+  if (start >= 1'000'000'000)
+    throw config::ConfigError("ground missed_thrust_start_step: expected a step below 1e9");
+  if (steps < 1 || steps > 10'000)
+    throw config::ConfigError("ground missed_thrust_steps: expected 1 to 10000 segments");
+  return sim::low_thrust::MissedThrust{static_cast<int>(start), static_cast<int>(steps)};
+}
+}  // namespace
+
+LowThrustGroundComponent::LowThrustGroundComponent(const launch::ParameterSet& p)
+    : LowThrustGroundComponent(p.has("outages")
+                                   ? std::span<const launch::Outage>(p.outages("outages"))
+                                   : std::span<const launch::Outage>{},
+                               scripted_missed_thrust(p)) {}
+
+LowThrustGroundComponent::LowThrustGroundComponent(
+    std::optional<sim::low_thrust::MissedThrust> scripted)
+    : LowThrustGroundComponent(std::span<const launch::Outage>{}, scripted) {}
+
+LowThrustGroundComponent::LowThrustGroundComponent(
+    std::span<const launch::Outage> outages, std::optional<sim::low_thrust::MissedThrust> scripted)
+    : EarthImagingGroundComponent(outages) {
+  if (scripted) {
+    msg::ThrusterFault f;
+    f.header().source() = "ground";
+    f.fault_id(1);
+    f.start_step(scripted->first_step);
+    f.steps(scripted->steps);
+    f.cancelled(false);
+    f.reason() = "scripted missed-thrust event";
+    faults_.push_back(f);
+  }
+  msg::ThrusterFault marker;
+  marker.header().source() = "ground";
+  marker.fault_id(0);
+  marker.start_step(-1);
+  marker.steps(0);
+  marker.cancelled(false);
+  marker.reason() = "end of the scripted thruster faults";
+  faults_.push_back(marker);
+}
+
 // ---- small_body --------------------------------------------------------------------------------
 
 SmallBodyGroundComponent::SmallBodyGroundComponent(const launch::ParameterSet& p)

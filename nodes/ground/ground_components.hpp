@@ -27,6 +27,7 @@
 #include <tuple>
 #include <vector>
 
+#include "corvus/msg/fault.h"
 #include "corvus/msg/ground.h"
 #include "corvus/msg/sim.h"
 #include "nodes/ground/ground_schedule.hpp"
@@ -34,6 +35,7 @@
 #include "nodes/step/node_runtime.hpp"
 #include "nodes/step/step_component.hpp"
 #include "policy/env/small_body_setup.hpp"
+#include "sim/low_thrust/uncertainty.hpp"
 
 namespace corvus::ground {
 
@@ -127,17 +129,36 @@ class SmallBodyGroundComponent {
 };
 
 /// 002: no contact plan either (the transfer is flown without downlinks): 000's ground, named for
-/// low_thrust.
+/// low_thrust, which also announces the launch file's scripted thruster fault on /fault/thruster
+/// (a missed-thrust drill), then the marker that every scripted fault is out (the sim starts the
+/// episode only after it).
 class LowThrustGroundComponent : public EarthImagingGroundComponent {
  public:
   static constexpr std::string_view scenario = "low_thrust";
-  using EarthImagingGroundComponent::EarthImagingGroundComponent;
+  /// The node's `outages` and its scripted missed thrust (`missed_thrust_start_step`,
+  /// `missed_thrust_steps`).
+  explicit LowThrustGroundComponent(const launch::ParameterSet& p);
+  /// In process: the scripted missed-thrust event, if any.
+  explicit LowThrustGroundComponent(std::optional<sim::low_thrust::MissedThrust> scripted);
+
+  auto outputs() const {
+    return std::tuple{graph::output<msg::Schedule>(), graph::output<msg::Outage>(),
+                      graph::output<msg::ThrusterFault>()};
+  }
+  /// The scripted fault (id 1), then the end-of-scripted-faults marker (id 0).
+  std::span<const msg::ThrusterFault> scripted_faults() const { return faults_; }
   std::string running_detail() const { return std::string(scenario); }
   std::string revision_line() const {
     return "schedule revision " + std::to_string(schedule().revision()) + " (" +
            std::string(scenario) + ": no contact windows), " +
-           std::to_string(scripted_outages().size()) + " outage(s)";
+           std::to_string(scripted_outages().size()) + " outage(s), " +
+           std::to_string(faults_.size() - 1) + " scripted thruster fault(s)";
   }
+
+ private:
+  LowThrustGroundComponent(std::span<const launch::Outage> outages,
+                           std::optional<sim::low_thrust::MissedThrust> scripted);
+  std::vector<msg::ThrusterFault> faults_;
 };
 
 }  // namespace corvus::ground

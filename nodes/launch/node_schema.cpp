@@ -136,12 +136,19 @@ std::vector<NodeKind> build_table() {
                                .help = "wall seconds without a command before the safe mode"}}});
   kinds.push_back(NodeKind{.name = "ground",
                            .executable = "corvus-ground",
-                           .help = "ground contact schedule and outages",
+                           .help = "ground contact schedule, outages and scripted faults",
                            .parameters = {scenario_param(),
                                           scenario_set_param(),
                                           {.name = "outages",
                                            .type = T::kOutages,
-                                           .help = "list of {station, start_s, duration_s}"}}});
+                                           .help = "list of {station, start_s, duration_s}"},
+                                          {.name = "missed_thrust_start_step",
+                                           .type = T::kUnsigned,
+                                           .help = "low_thrust: the first segment of a scripted "
+                                                   "missed-thrust event (/fault/thruster)"},
+                                          {.name = "missed_thrust_steps",
+                                           .type = T::kUnsigned,
+                                           .help = "low_thrust: its length in segments (1)"}}});
   kinds.push_back(
       NodeKind{.name = "process",
                .executable = "",

@@ -217,7 +217,35 @@ LowThrustSimComponent::LowThrustSimComponent(const launch::ParameterSet& p)
 void LowThrustSimComponent::reset(std::uint64_t seed) {
   seed_ = seed;
   world_.reset(seed);
+  drawn_ = world_.missed_thrust();
+  if (injected_) world_.set_missed_thrust(injected_->event);
   info_ = LowThrustStepInfo{};
+}
+
+void LowThrustSimComponent::on_latched(const msg::ThrusterFault& fault, graph::NodeLog& log) {
+  if (fault.fault_id() == 0) {
+    scripted_faults_in_ = true;
+    return;
+  }
+  low_thrust::InjectedMissedThrust f{fault.fault_id(), graph::missed_thrust_of(fault),
+                                     fault.cancelled(), fault.header().source().to_string()};
+  if (f.cancelled) {
+    if (!injected_ || injected_->fault_id != f.fault_id) {
+      log.info("/fault/thruster: cancellation of fault " + std::to_string(f.fault_id) +
+               ", which is not in force: ignored");
+      return;
+    }
+    injected_.reset();
+    world_.set_missed_thrust(drawn_);
+    log.info("/fault/thruster: fault " + std::to_string(f.fault_id) + " cancelled");
+  } else {
+    injected_ = f;
+    world_.set_missed_thrust(f.event);
+    log.info("/fault/thruster: fault " + std::to_string(f.fault_id) + " from " + f.source +
+             ": segments " + std::to_string(f.event.first_step) + "-" +
+             std::to_string(f.event.first_step + f.event.steps - 1) + " missed");
+  }
+  faults_.push_back(std::move(f));
 }
 
 void LowThrustSimComponent::fill_boundary(SimBoundary& out, bool episode_done) const {

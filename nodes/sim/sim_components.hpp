@@ -17,7 +17,9 @@
 #include <optional>
 #include <string_view>
 #include <tuple>
+#include <vector>
 
+#include "corvus/msg/fault.h"
 #include "corvus/msg/fsw.h"
 #include "corvus/msg/ground.h"
 #include "corvus/msg/sim.h"
@@ -188,7 +190,21 @@ class LowThrustSimComponent {
     return std::tuple{
         graph::input<msg::FswConfig>(graph::check_low_thrust_config, graph::ReaderHistory::deep)};
   }
+  /// /fault/thruster: the ground's scripted faults and its end-of-scripted-faults marker, then
+  /// whatever `corvus fault inject` sends.
+  auto latched() const {
+    return std::tuple{graph::input<msg::ThrusterFault>(graph::check_thruster_fault,
+                                                       graph::ReaderHistory::deep)};
+  }
   auto outputs() const { return sim_outputs(); }
+  /// A checked fault: its event replaces the episode's missed thrust (the newest applies; the
+  /// segments already flown stay as they were); a cancellation of the event in force restores the
+  /// episode's own. The marker lets the episode start.
+  void on_latched(const msg::ThrusterFault& fault, graph::NodeLog& log);
+  /// The ground's scripted faults are in (the episode cannot start before).
+  bool ready_to_start() const { return scripted_faults_in_; }
+  /// Every fault the thruster took, in order (the mission summary's record).
+  const std::vector<low_thrust::InjectedMissedThrust>& faults() const { return faults_; }
 
   void reset(std::uint64_t seed);
   void fill_boundary(SimBoundary& out, bool episode_done) const;
@@ -216,6 +232,10 @@ class LowThrustSimComponent {
   LowThrustSim world_;
   std::uint64_t seed_ = 0;
   LowThrustStepInfo info_;
+  low_thrust::MissedThrust drawn_;  // the episode's own event (none outside the MTE environments)
+  std::optional<low_thrust::InjectedMissedThrust> injected_;  // the fault in force
+  std::vector<low_thrust::InjectedMissedThrust> faults_;
+  bool scripted_faults_in_ = false;
 };
 
 }  // namespace corvus::sim

@@ -140,7 +140,9 @@ EpisodeSummary LowThrustSimMission::finish_episode() {
   result.environment = std::string(low_thrust_environment_name(scenario_config().environment));
   result.shield_enabled = shield_enabled_;
   result.success_tolerance = scenario_config().success_tolerance;
+  result.initial_mass_kg = scenario_config().units.mass_kg;
   result.episodes.push_back(metrics_->finish(world().trajectory_hash()));
+  result.faults = faults();
   return {policy::low_thrust_eval_json(result), result.episodes.front().episode_return,
           world().trajectory_hash()};
 }

@@ -105,4 +105,23 @@ std::optional<std::string> check_low_thrust_config(const msg::FswConfig& m) {
   return std::nullopt;
 }
 
+std::optional<std::string> check_thruster_fault(const msg::ThrusterFault& m) {
+  if (m.header().source().size() == 0) return std::string("no header.source");
+  if (m.fault_id() == 0) {
+    if (m.steps() != 0 || m.cancelled())
+      return std::string("fault_id 0 is the end-of-scripted-faults marker: steps must be 0");
+    return std::nullopt;
+  }
+  if (m.start_step() < 0 || m.start_step() >= 1'000'000'000)
+    return "start_step " + std::to_string(m.start_step()) + " outside [0, 1e9)";
+  if (m.steps() < 1 || m.steps() > 10'000)
+    return "steps " + std::to_string(m.steps()) + " outside [1, 10000]";
+  return std::nullopt;
+}
+
+sim::low_thrust::MissedThrust missed_thrust_of(const msg::ThrusterFault& m) {
+  if (m.fault_id() == 0 || m.cancelled()) return {};
+  return {static_cast<int>(m.start_step()), m.steps()};
+}
+
 }  // namespace corvus::graph

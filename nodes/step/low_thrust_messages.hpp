@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include "corvus/msg/fault.h"
 #include "corvus/msg/fsw.h"
 #include "corvus/msg/nav.h"
 #include "corvus/msg/policy.h"
@@ -64,5 +65,10 @@ std::optional<std::string> check_low_thrust_estimate(const msg::Estimate& m);
 std::optional<std::string> check_low_thrust_request(const msg::Request& m);
 std::optional<std::string> check_low_thrust_command(const msg::Command& m);
 std::optional<std::string> check_low_thrust_config(const msg::FswConfig& m);
+/// A thruster fault: a source, and either the ground's end-of-scripted-faults marker (fault_id 0,
+/// no steps) or an event of 1 … 10,000 segments from a step in [0, 10^9).
+std::optional<std::string> check_thruster_fault(const msg::ThrusterFault& m);
+/// The missed-thrust event of a fault (its segments), or of the marker (none).
+sim::low_thrust::MissedThrust missed_thrust_of(const msg::ThrusterFault& m);
 
 }  // namespace corvus::graph

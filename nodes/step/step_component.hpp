@@ -31,6 +31,7 @@
 #include <type_traits>
 
 #include "corvus/msg/fsw.h"
+#include "corvus/msg/fault.h"
 #include "corvus/msg/ground.h"
 #include "corvus/msg/nav.h"
 #include "corvus/msg/policy.h"
@@ -68,6 +69,8 @@ constexpr std::string_view topic_name() {
     return "/ground/schedule";
   else if constexpr (std::is_same_v<M, msg::Outage>)
     return "/ground/outage";
+  else if constexpr (std::is_same_v<M, msg::ThrusterFault>)
+    return "/fault/thruster";
   else
     static_assert(sizeof(M) == 0, "no topic carries this message type");
 }

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "corvus/msg/common.h"
+#include "corvus/msg/fault.h"
 #include "corvus/msg/fsw.h"
 #include "corvus/msg/ground.h"
 #include "corvus/msg/health.h"
@@ -335,6 +336,18 @@ void reflect(M& m, V&& v) {
   CORVUS_FIELD(station);
   CORVUS_FIELD(start_ns);
   CORVUS_FIELD(end_ns);
+  CORVUS_FIELD(cancelled);
+  CORVUS_FIELD(reason);
+}
+
+// ---- fault.idl ----------------------------------------------------------------------------------
+
+template <MessageOf<msg::ThrusterFault> M, class V>
+void reflect(M& m, V&& v) {
+  CORVUS_FIELD(header);
+  CORVUS_FIELD(fault_id);
+  CORVUS_FIELD(start_step);
+  CORVUS_FIELD(steps);
   CORVUS_FIELD(cancelled);
   CORVUS_FIELD(reason);
 }

@@ -10,7 +10,15 @@ LowThrustEnv::LowThrustEnv(const sim::LowThrustScenario& scenario, LowThrustEnvO
     : runner_([&] { return sim::LowThrustSimComponent(scenario); },
               [&] { return nav::LowThrustNavComponent(scenario); },
               [&] { return shield::LowThrustShieldComponent(scenario, options.shield_enabled); },
-              [&] { return executive::LowThrustExecutiveComponent(scenario); }) {}
+              [&] { return executive::LowThrustExecutiveComponent(scenario); }) {
+  const ground::LowThrustGroundComponent ground(options.missed_thrust_fault);
+  graph::NodeLog log = graph::NodeLog::quiet();
+  for (const msg::ThrusterFault& f : ground.scripted_faults()) {
+    if (const auto bad = graph::check_thruster_fault(f))
+      throw std::invalid_argument("low_thrust: the missed-thrust fault: " + *bad);
+    runner_.sim().on_latched(f, log);
+  }
+}
 
 void LowThrustEnv::build_observation() {
   // Eq. 15 as navigation serves it ([r, v, m], eqs 18-19's noise included), and t_k = k t_f / N.

@@ -9,7 +9,9 @@
 
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
+#include <vector>
 
 #include "nodes/scenario_components.hpp"
 #include "policy/env/in_process_runner.hpp"
@@ -29,6 +31,9 @@ struct LowThrustStepResult {
 
 struct LowThrustEnvOptions {
   bool shield_enabled = false;  // the paper flies no shield
+  /// A missed-thrust event injected as a fault in every episode: the ground component's scripted
+  /// fault, handed to the sim component as the graph's /fault/thruster carries it.
+  std::optional<sim::low_thrust::MissedThrust> missed_thrust_fault;
 };
 
 class LowThrustEnv {
@@ -53,6 +58,10 @@ class LowThrustEnv {
     runner_.sim().world().set_terminal_tolerance(epsilon);
   }
   int steps_taken() const { return runner_.sim().steps_taken(); }
+  /// The thruster faults the sim took (the summary's record).
+  const std::vector<sim::low_thrust::InjectedMissedThrust>& faults() const {
+    return runner_.sim().faults();
+  }
 
  private:
   void build_observation();

@@ -119,6 +119,7 @@ LowThrustEvalResult evaluate_low_thrust(LowThrustEnv& env, LowThrustPolicy& poli
     }
     result.episodes.push_back(metrics.finish(env.trajectory_hash()));
   }
+  result.faults = env.faults();
   return result;
 }
 
@@ -173,6 +174,15 @@ std::string low_thrust_eval_json(const LowThrustEvalResult& r) {
   agg["success_rate"] =
       r.episodes.empty() ? 0.0 : static_cast<double>(successes) / r.episodes.size();
   j["aggregate"] = agg;
+  nlohmann::ordered_json faults = nlohmann::json::array();
+  for (const sim::low_thrust::InjectedMissedThrust& f : r.faults)
+    faults.push_back({{"topic", "/fault/thruster"},
+                      {"fault_id", f.fault_id},
+                      {"start_step", f.event.first_step},
+                      {"steps", f.event.steps},
+                      {"cancelled", f.cancelled},
+                      {"source", f.source}});
+  j["faults"] = faults;
   if (r.optimum) {
     const double mean_mass = aggregate(mass).mean;
     const double m0 = r.initial_mass_kg;

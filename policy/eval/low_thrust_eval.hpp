@@ -78,6 +78,8 @@ struct LowThrustEvalResult {
   double initial_mass_kg = 0.0;     ///< m0
   std::vector<LowThrustEpisodeMetrics> episodes;
   std::optional<LowThrustOptimumReference> optimum;  ///< unperturbed runs of a policy file
+  /// The thruster faults injected (/fault/thruster), as the sim took them.
+  std::vector<sim::low_thrust::InjectedMissedThrust> faults;
 };
 
 /// Runs `episodes` episodes with seeds seed, seed+1, ...

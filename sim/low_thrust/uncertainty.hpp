@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include <Eigen/Core>
 
@@ -35,6 +36,14 @@ struct MissedThrust {
   int first_step = -1;  ///< −1: none
   int steps = 0;
   bool misses(int k) const { return steps > 0 && k >= first_step && k < first_step + steps; }
+};
+
+/// A missed-thrust event injected as a fault (/fault/thruster), as the sim's thruster took it.
+struct InjectedMissedThrust {
+  std::uint32_t fault_id = 0;
+  MissedThrust event;
+  bool cancelled = false;
+  std::string source;  ///< the node or tool that sent it
 };
 
 /// The MTE of an episode: k̂ uniform in [0, N); with `continues` the event goes on for another

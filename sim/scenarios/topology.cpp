@@ -83,9 +83,11 @@ constexpr Topology kSmallBody{
 constexpr Topology kLowThrust{
     "low_thrust",
     {{
-        {"ground", {{{"/sim/clock", clock}}}, {"/ground/schedule", "/ground/outage"}},
+        {"ground",
+         {{{"/sim/clock", clock}}},
+         {"/ground/schedule", "/ground/outage", "/fault/thruster"}},
         {"sim",
-         {{{"/fsw/config", step}, {"/policy/request", observed}}},
+         {{{"/fsw/config", step}, {"/fault/thruster", latched}, {"/policy/request", observed}}},
          {"/sim/clock", "/sim/measurement", "/sim/resources", "/sim/science", "/sim/truth"}},
         {"nav",
          {{{"/sim/clock", clock}, {"/sim/measurement", step}, {"/sim/resources", step}}},

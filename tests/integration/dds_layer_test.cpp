@@ -238,6 +238,14 @@ void fill(msg::Outage& m) {
   m.end_ns(-1);
   m.reason("drill");
 }
+void fill(msg::ThrusterFault& m) {
+  m.fault_id(7);
+  m.start_step(20);
+  m.steps(3);
+  m.cancelled(false);
+  m.reason() = "drill";
+}
+
 void fill(msg::Heartbeat& m) {
   m.node("dds_layer_test");
   m.sequence_number(99);

@@ -432,7 +432,7 @@ void expect_topology_of_running_graph(const std::string& scenario, const fs::pat
       }
     }
   }
-  EXPECT_EQ(topics, 12);
+  EXPECT_EQ(topics, 13);
   EXPECT_FALSE(watcher.done()) << "the mission ended before discovery was read";
   launch->interrupt();  // the launch stops its nodes on SIGINT
   (void)launch->wait(20s);
