@@ -6,13 +6,14 @@ corvus_headers(corvus_allocation_counter FILES nodes/corvus/allocation_counter.h
 # The `corvus` command: one executable with verbs, as `ros2` has. The top layer: it trains
 # (corvus_ppo), evaluates, launches, inspects and benchmarks.
 add_executable(corvus main.cpp eval_command.cpp bench_command.cpp bench_support.cpp dds_bench.cpp
-                      small_body_bench.cpp train_command.cpp launch_command.cpp topic_command.cpp
+                      small_body_bench.cpp low_thrust_bench.cpp train_command.cpp launch_command.cpp topic_command.cpp
                       bag_command.cpp outage_command.cpp optimize_command.cpp
                       fault_command.cpp)
 corvus_headers(corvus FILES
   nodes/corvus/bench_support.hpp
   nodes/corvus/commands.hpp
   nodes/corvus/dds_bench.hpp
+  nodes/corvus/low_thrust_bench.hpp
   nodes/corvus/small_body_bench.hpp
   nodes/corvus/tool_verb.hpp)
 # `corvus bench graph` and `bench small_body` default to the launch files and policies of this

@@ -14,6 +14,7 @@
 #include "nodes/corvus/allocation_counter.hpp"
 #include "nodes/corvus/commands.hpp"
 #include "nodes/corvus/dds_bench.hpp"
+#include "nodes/corvus/low_thrust_bench.hpp"
 #include "nodes/corvus/small_body_bench.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
@@ -161,10 +162,35 @@ Command add_bench_command(CLI::App& app) {
   small_body_cmd->add_flag("--keep-logs", small_body_opts->keep_logs,
                            "Keep the temporary directory of launch logs and summaries");
 
-  return [cmd, opts, dds_cmd, dds_opts, graph_cmd, graph_opts, small_body_cmd, small_body_opts]() {
+  auto low_thrust_opts = std::make_shared<LowThrustBenchOptions>();
+  low_thrust_opts->policy_file = default_low_thrust_policy_file();
+  low_thrust_opts->config_file = default_low_thrust_config_file();
+  CLI::App* low_thrust_cmd = cmd->add_subcommand(
+      "low_thrust",
+      "low_thrust in process (steps per second in each of the paper's environments, allocations "
+      "per step) and `corvus train`'s steps per second for 1 and 2 threads");
+  low_thrust_cmd
+      ->add_option("--episodes", low_thrust_opts->episodes, "Timed episodes per in-process row")
+      ->check(CLI::Range(1, 10000000))
+      ->capture_default_str();
+  low_thrust_cmd->add_option("--seed", low_thrust_opts->seed, "First episode seed")
+      ->capture_default_str();
+  low_thrust_cmd->add_option("--policy", low_thrust_opts->policy_file, "Network policy file")
+      ->capture_default_str();
+  low_thrust_cmd->add_option("--config", low_thrust_opts->config_file, "Training config of (b)")
+      ->capture_default_str();
+  low_thrust_cmd
+      ->add_option("--train-updates", low_thrust_opts->train_updates,
+                   "PPO updates per training row (0: skip the training rows)")
+      ->check(CLI::Range(0, 100000))
+      ->capture_default_str();
+
+  return [cmd, opts, dds_cmd, dds_opts, graph_cmd, graph_opts, small_body_cmd, small_body_opts,
+          low_thrust_cmd, low_thrust_opts]() {
     // bench's own options serve the earth_imaging measurement only; given before a subcommand
     // they would be silently ignored.
-    if (dds_cmd->parsed() || graph_cmd->parsed() || small_body_cmd->parsed()) {
+    if (dds_cmd->parsed() || graph_cmd->parsed() || small_body_cmd->parsed() ||
+        low_thrust_cmd->parsed()) {
       for (const char* name : {"--episodes", "--seed", "--set"})
         if (cmd->count(name) > 0)
           throw CLI::ValidationError(name, "an option of `corvus bench` itself; a subcommand "
@@ -173,6 +199,7 @@ Command add_bench_command(CLI::App& app) {
     if (dds_cmd->parsed()) return run_dds_bench(*dds_opts);
     if (graph_cmd->parsed()) return run_graph_bench(*graph_opts);
     if (small_body_cmd->parsed()) return run_small_body_bench(*small_body_opts);
+    if (low_thrust_cmd->parsed()) return run_low_thrust_bench(*low_thrust_opts);
     const sim::EarthImagingScenario scenario =
         sim::load_earth_imaging_scenario("", opts->overrides);
     policy::EarthImagingEnv env(scenario, shield::Shield::embedded("earth_imaging"),
