@@ -4,6 +4,7 @@
 
 #include "nodes/launch/launch_file.hpp"
 #include "policy/env/small_body_setup.hpp"
+#include "sim/scenarios/low_thrust_scenario.hpp"
 
 namespace corvus::policy {
 namespace {
@@ -25,6 +26,12 @@ void check_small_body_node(const std::string& kind, const launch::ParameterSet& 
 
 void check_scenario_node(const std::string& kind, const launch::ParameterSet& values,
                          const std::vector<std::string>& sets, const std::string& scenario) {
+  if (scenario == "low_thrust") {
+    // A bad override (N = 0, a negative transfer time, a non-finite thrust) is refused here, with
+    // the key, instead of by every node ~1 s after the graph started.
+    if (!sets.empty()) (void)sim::load_low_thrust_scenario("", sets);
+    return;
+  }
   if (scenario != "small_body" || (sets.empty() && kind != "nav")) return;
   const SmallBodySetup setup = load_small_body_setup("", sets);
   check_small_body_node(kind, values, setup);

@@ -42,6 +42,7 @@ corvus_unit_test(kepler_test corvus_sim)
 corvus_unit_test(low_thrust_sim_test corvus_sim)
 corvus_unit_test(low_thrust_env_test corvus_inprocess)
 corvus_unit_test(low_thrust_optimum_test corvus_optimize)
+corvus_unit_test(low_thrust_faults_test corvus_inprocess corvus_launch_checks)
 corvus_unit_test(ground_target_test corvus_sim)
 corvus_unit_test(imaging_fsm_test corvus_executive corvus_inprocess)
 corvus_unit_test(mlp_kernels_test corvus_env)
@@ -228,6 +229,24 @@ set_tests_properties(cli.bag_export_unknown_topic cli.bag_export_unknown_field
                      cli.bag_export_unwritable cli.bag_export_stdout
                      cli.bag_export_file PROPERTIES FIXTURES_REQUIRED bag_export_cli_bag)
 # ---- end corvus topic / corvus bag
+
+# low_thrust (issue 14): refusals of the optimizer, the fault injector and eval's injected event,
+# and the figures script on eval output.
+corvus_cli_refusal(optimize_bad_tolerance "optimize --tolerance: expected a finite value > 0"
+                   optimize --tolerance nan)
+corvus_cli_refusal(optimize_unknown_scenario "--scenario" optimize --scenario small_body)
+corvus_cli_refusal(fault_no_kind "fault inject: name the fault \\(--missed-thrust\\)"
+                   fault inject --start-step 3 --wait 0)
+corvus_cli_refusal(fault_bad_steps "--steps" fault inject --missed-thrust --start-step 3 --steps 0)
+corvus_cli_refusal(eval_mte_steps_alone "--missed-thrust-steps: given without --missed-thrust-start-step"
+                   eval --scenario low_thrust --missed-thrust-steps 2 --episodes 1)
+corvus_cli_refusal(eval_mte_past_the_end "--missed-thrust-start-step: expected a segment below N = 40"
+                   eval --scenario low_thrust --missed-thrust-start-step 40 --episodes 1)
+corvus_cli_refusal(eval_mte_wrong_scenario "only for --scenario low_thrust"
+                   eval --missed-thrust-start-step 3 --episodes 1)
+add_test(NAME cli.plot_low_thrust
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_low_thrust_test.sh ${CORVUS_EXE}
+                 ${CMAKE_SOURCE_DIR})
 
 # A repeated eval option takes its last value (scripts/run passes defaults, users override them).
 add_test(NAME cli.eval_last_value_wins
