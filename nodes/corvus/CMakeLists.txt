@@ -13,6 +13,7 @@ corvus_headers(corvus FILES
   nodes/corvus/bench_support.hpp
   nodes/corvus/commands.hpp
   nodes/corvus/dds_bench.hpp
+  nodes/corvus/inject_support.hpp
   nodes/corvus/low_thrust_bench.hpp
   nodes/corvus/small_body_bench.hpp
   nodes/corvus/tool_verb.hpp)

@@ -4,7 +4,6 @@
 // segments already flown stay as they were). A fault planned before the nodes start belongs in the
 // launch file (the ground's `missed_thrust_start_step`), whose marker the sim waits for; this verb
 // is for drills on a running graph. Success means every matched reader acknowledged the sample.
-#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <memory>
@@ -13,6 +12,7 @@
 
 #include "corvus/msg/fault.h"
 #include "nodes/corvus/commands.hpp"
+#include "nodes/corvus/inject_support.hpp"
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
 #include "sim/config/yaml_config.hpp"
@@ -32,14 +32,11 @@ struct FaultOptions {
   int min_readers = 1;
 };
 
-// FNV-1a of the fault's description, above the ground's scripted ids (0 marker, 1 scripted): the
-// same injection gets the same id, so a repeat (or its --cancel) names the same fault.
+// The same injection gets the same id, so a repeat (or its --cancel) names the same fault; above
+// the ground's scripted ids (0 the marker, 1 the scripted fault).
 std::uint32_t fault_id(const FaultOptions& o) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  const std::string key =
-      "missed_thrust|" + std::to_string(o.start_step) + "|" + std::to_string(o.steps);
-  for (const char c : key) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
-  return 0x10000u + static_cast<std::uint32_t>(h % 0x7fff0000u);
+  return injection_id("missed_thrust|" + std::to_string(o.start_step) + "|" +
+                      std::to_string(o.steps));
 }
 
 int inject(const FaultOptions& o) {
@@ -58,34 +55,15 @@ int inject(const FaultOptions& o) {
   f.cancelled(o.cancel);
   f.reason() = o.reason.c_str();
 
-  dds::ParticipantOptions po;
-  po.name = "corvus-fault";
-  po.domain_id = o.domain_id;
-  dds::Participant participant(po);
-  dds::Writer writer(participant, dds::topics::fault_thruster);
-  const auto wait =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.wait_s));
-  if (!writer.wait_for_readers(o.min_readers, wait)) {
-    std::fprintf(stderr,
-                 "corvus fault inject: %d reader(s) of /fault/thruster matched within %.3g s, "
-                 "expected %d (is a low_thrust graph running on domain %d?); nothing published\n",
-                 writer.matched_readers(), o.wait_s, o.min_readers, participant.domain_id());
-    return 1;
-  }
-  if (!writer.publish(f)) {
-    std::fprintf(stderr, "corvus fault inject: publishing /fault/thruster failed\n");
-    return 1;
-  }
-  if (!writer.wait_for_acknowledgments(wait)) {
-    std::fprintf(stderr,
-                 "corvus fault inject: not every reader acknowledged fault %u within %.3g s\n",
-                 f.fault_id(), o.wait_s);
-    return 1;
-  }
+  const int readers = publish_confirmed(dds::topics::fault_thruster, f, f.fault_id(),
+                                        {"fault inject", "corvus-fault", "fault",
+                                         "a low_thrust graph", o.domain_id, o.wait_s,
+                                         o.min_readers});
+  if (readers < 0) return 1;
   std::printf("%s missed-thrust fault %u: segments %lld-%lld to %d reader(s)\n",
               o.cancel ? "cancelled" : "published", f.fault_id(),
               static_cast<long long>(o.start_step),
-              static_cast<long long>(o.start_step + o.steps - 1), writer.matched_readers());
+              static_cast<long long>(o.start_step + o.steps - 1), readers);
   return 0;
 }
 
@@ -107,14 +85,7 @@ Command add_fault_command(CLI::App& app) {
   cmd->add_option("--id", opts->id, "Fault id (default: derived from the event)");
   cmd->add_option("--reason", opts->reason, "Why, for logs and bags");
   cmd->add_flag("--cancel", opts->cancel, "Revoke the fault with this id instead");
-  cmd->add_option("--domain-id", opts->domain_id, "DDS domain id (else CORVUS_DOMAIN_ID, else 0)")
-      ->check(CLI::Range(0, dds::kMaxDomainId));
-  cmd->add_option("--wait", opts->wait_s, "Seconds to wait for readers and acknowledgments")
-      ->check(CLI::Range(0.0, 3600.0))
-      ->capture_default_str();
-  cmd->add_option("--min-readers", opts->min_readers, "Readers that must be matched")
-      ->check(CLI::Range(0, 1000))
-      ->capture_default_str();
+  add_injection_options(*cmd, opts->domain_id, opts->wait_s, opts->min_readers);
   return [opts]() { return inject(*opts); };
 }
 

@@ -13,6 +13,7 @@
 
 #include "corvus/msg/ground.h"
 #include "nodes/corvus/commands.hpp"
+#include "nodes/corvus/inject_support.hpp"
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
 #include "nodes/launch/node_schema.hpp"
@@ -33,14 +34,11 @@ struct OutageOptions {
   int min_readers = 1;
 };
 
-// FNV-1a of the outage's description, above the ids of a launch file's scripted outages (1..n):
-// the same injection gets the same id, so a repeat (or its --cancel) names the same outage.
+// The same outage gets the same id, so a repeat (or its --cancel) names the same outage; above the
+// ids of a launch file's scripted outages (1..n).
 std::uint32_t outage_id(const OutageOptions& o) {
-  std::uint64_t h = 0xcbf29ce484222325ULL;
-  const std::string key = o.station + "|" + std::to_string(std::llround(o.start_s * 1e9)) + "|" +
-                          std::to_string(o.duration_s ? std::llround(*o.duration_s * 1e9) : -1);
-  for (const char c : key) h = (h ^ static_cast<unsigned char>(c)) * 0x100000001b3ULL;
-  return 0x10000u + static_cast<std::uint32_t>(h % 0x7fff0000u);
+  return injection_id(o.station + "|" + std::to_string(std::llround(o.start_s * 1e9)) + "|" +
+                      std::to_string(o.duration_s ? std::llround(*o.duration_s * 1e9) : -1));
 }
 
 int inject(const OutageOptions& o) {
@@ -61,35 +59,15 @@ int inject(const OutageOptions& o) {
   out.cancelled(o.cancel);
   out.reason() = o.reason.c_str();
 
-  dds::ParticipantOptions po;
-  po.name = "corvus-outage";
-  po.domain_id = o.domain_id;
-  dds::Participant participant(po);
-  dds::Writer writer(participant, dds::topics::ground_outage);
-  const auto wait =
-      std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::duration<double>(o.wait_s));
-  if (!writer.wait_for_readers(o.min_readers, wait)) {
-    std::fprintf(stderr,
-                 "corvus outage inject: %d reader(s) of /ground/outage matched within %.3g s, "
-                 "expected %d (is a graph running on domain %d?); nothing published\n",
-                 writer.matched_readers(), o.wait_s, o.min_readers, participant.domain_id());
-    return 1;
-  }
-  if (!writer.publish(out)) {
-    std::fprintf(stderr, "corvus outage inject: publishing /ground/outage failed\n");
-    return 1;
-  }
-  if (!writer.wait_for_acknowledgments(wait)) {
-    std::fprintf(stderr,
-                 "corvus outage inject: not every reader acknowledged outage %u within %.3g s\n",
-                 out.outage_id(), o.wait_s);
-    return 1;
-  }
+  const int readers = publish_confirmed(
+      dds::topics::ground_outage, out, out.outage_id(),
+      {"outage inject", "corvus-outage", "outage", "a graph", o.domain_id, o.wait_s, o.min_readers});
+  if (readers < 0) return 1;
   char end[48] = "until further notice";
   if (o.duration_s) std::snprintf(end, sizeof end, "%.3f s", o.start_s + *o.duration_s);
   std::printf("%s outage %u: station %s, sim time [%.3f s, %s) to %d reader(s)\n",
               o.cancel ? "cancelled" : "published", out.outage_id(), o.station.c_str(), o.start_s,
-              end, writer.matched_readers());
+              end, readers);
   return 0;
 }
 
@@ -107,14 +85,7 @@ Command add_outage_command(CLI::App& app) {
   cmd->add_option("--id", opts->id, "Outage id (default: derived from station, start, duration)");
   cmd->add_option("--reason", opts->reason, "Why, for logs and bags");
   cmd->add_flag("--cancel", opts->cancel, "Revoke the outage with this id instead");
-  cmd->add_option("--domain-id", opts->domain_id, "DDS domain id (else CORVUS_DOMAIN_ID, else 0)")
-      ->check(CLI::Range(0, dds::kMaxDomainId));
-  cmd->add_option("--wait", opts->wait_s, "Seconds to wait for readers and acknowledgments")
-      ->check(CLI::Range(0.0, 3600.0))
-      ->capture_default_str();
-  cmd->add_option("--min-readers", opts->min_readers, "Readers that must be matched")
-      ->check(CLI::Range(0, 1000))
-      ->capture_default_str();
+  add_injection_options(*cmd, opts->domain_id, opts->wait_s, opts->min_readers);
   return [opts]() { return inject(*opts); };
 }
 
