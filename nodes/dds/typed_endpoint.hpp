@@ -43,6 +43,45 @@ namespace corvus::dds {
 
 namespace detail {
 
+/// The generated type support with every decoding failure caught. fastddsgen's deserialize lets
+/// fastcdr's BadParamException (a boolean byte other than 0 or 1, a bad enum) escape, which would
+/// end the node inside take(); here such a sample, like a truncated one, is refused (Fast DDS then
+/// drops it) and counted, with the last reason, for the topic's readers in this process.
+template <class PubSubT>
+class CheckedPubSubType final : public PubSubT {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      if (PubSubT::deserialize(payload, data)) return true;
+      refuse("the payload ends before the message does");
+    } catch (const std::exception& e) {
+      refuse(e.what());
+    } catch (...) {
+      refuse("the deserializer failed");
+    }
+    return false;
+  }
+
+  static std::uint64_t refused() { return refused_.load(std::memory_order_acquire); }
+  static std::string last_reason() {
+    std::lock_guard lock(reason_mutex_);
+    return last_reason_;
+  }
+
+ private:
+  static void refuse(const char* reason) {
+    {
+      std::lock_guard lock(reason_mutex_);
+      last_reason_ = reason;
+    }
+    refused_.fetch_add(1, std::memory_order_release);
+  }
+  static inline std::atomic<std::uint64_t> refused_{0};
+  static inline std::mutex reason_mutex_;
+  static inline std::string last_reason_;
+};
+
+
 // Reports a repeated failure at 1, 2, 4, 8, ... occurrences, so a broken link cannot flood the
 // log while the first failure is always seen.
 inline bool should_report(std::uint64_t count) {
@@ -105,7 +144,9 @@ class Writer {
         listener_(*this) {
     namespace fdds = eprosima::fastdds::dds;
     fdds::Topic& t =
-        core_->topic(info_, [] { return static_cast<fdds::TopicDataType*>(new PubSubT()); });
+        core_->topic(info_, [] {
+          return static_cast<fdds::TopicDataType*>(new detail::CheckedPubSubType<PubSubT>());
+        });
     fdds::StatusMask mask = fdds::StatusMask::none();
     mask << fdds::StatusMask::publication_matched() << fdds::StatusMask::offered_incompatible_qos()
          << fdds::StatusMask::offered_deadline_missed() << fdds::StatusMask::liveliness_lost();
@@ -242,7 +283,9 @@ class Reader {
         listener_(*this) {
     namespace fdds = eprosima::fastdds::dds;
     fdds::Topic& t =
-        core_->topic(info_, [] { return static_cast<fdds::TopicDataType*>(new PubSubT()); });
+        core_->topic(info_, [] {
+          return static_cast<fdds::TopicDataType*>(new detail::CheckedPubSubType<PubSubT>());
+        });
     fdds::StatusMask mask = fdds::StatusMask::none();
     mask << fdds::StatusMask::subscription_matched()
          << fdds::StatusMask::requested_incompatible_qos()
@@ -285,6 +328,14 @@ class Reader {
   }
 
   int matched_writers() const { return matched_.get(); }
+  /// Samples of this topic refused in this process because they do not decode (a malformed
+  /// boolean, a truncated payload): Fast DDS drops them; the reader goes on with the next.
+  std::uint64_t undecodable_samples() const {
+    return detail::CheckedPubSubType<PubSubT>::refused();
+  }
+  std::string last_undecodable_reason() const {
+    return detail::CheckedPubSubType<PubSubT>::last_reason();
+  }
   /// True once at least `count` writers are matched, false after `timeout`.
   bool wait_for_writers(int count, std::chrono::nanoseconds timeout) const {
     return matched_.wait_for(count, timeout);
@@ -342,6 +393,7 @@ class Reader {
     eprosima::fastdds::dds::SampleInfo& si = info != nullptr ? *info : local;
     while (true) {
       const ReturnCode rc = reader.take_next_sample(&out, &si);
+      report_undecodable();
       if (is_no_data(rc)) return false;
       if (!succeeded(rc)) {
         report_error("take on " + std::string(info_.name) + " failed (" +
@@ -353,12 +405,24 @@ class Reader {
     }
   }
 
+  // One line for the samples refused since the last report (the topic and the reason; Fast DDS
+  // drops them before a SampleInfo names their writer).
+  void report_undecodable() {
+    const std::uint64_t now = undecodable_samples();
+    const std::uint64_t before = reported_undecodable_.exchange(now);
+    if (now <= before) return;
+    report_error("refused " + std::to_string(now - before) + " undecodable sample(s) on " +
+                 std::string(info_.name) + " (" + last_undecodable_reason() + "); " +
+                 std::to_string(now) + " in all");
+  }
+
   std::shared_ptr<detail::ParticipantCore> core_;
   TopicInfo info_;
   QosSpec qos_;
   Options options_;
   Listener listener_;
   detail::MatchCounter matched_;
+  std::atomic<std::uint64_t> reported_undecodable_{detail::CheckedPubSubType<PubSubT>::refused()};
   std::mutex scratch_mutex_;
   Message scratch_;
   eprosima::fastdds::dds::DataReader* reader_ = nullptr;  // owned by the subscriber
