@@ -11,7 +11,8 @@ shield: false                   # the paper flies no shield (eq. 8 is a penalty,
 total_steps: 5000000            # the paper needed 80e6-200e6 for the robust policies (10-12 h); this budget,
                                 # what it reaches and the time it takes: docs/low_thrust.md
 num_envs: 8                     # unstated
-rollout_steps: 320              # unstated: 8 episodes of N = 40 per actor and update
+rollout_steps: 128             # unstated: Stable Baselines PPO2's default n_steps (the paper's implementation);
+                                # 320 (whole episodes) learnt slower: docs/low_thrust.md
 epochs: 30                      # n_opt (Table 4)
 num_minibatches: 4              # n_b (Table 4)
 
