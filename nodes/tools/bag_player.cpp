@@ -46,6 +46,32 @@ PlaySummary play_bag(const PlayOptions& options, const StopFn& stop) {
     }
   }
 
+  // Every payload decodes before anything is published: a bag that holds one that does not (a
+  // corrupted file, a foreign writer's bytes) is refused whole, naming the message.
+  for (const std::string& f : bag.files) {
+    Database db((fs::path(options.bag) / f).string(), Database::Mode::read_only);
+    std::map<std::int64_t, std::string> topic_names;
+    Statement topics = db.prepare("SELECT id, name FROM topics");
+    while (topics.step()) topic_names[topics.column_int64(0)] = topics.column_text(1);
+    std::map<std::int64_t, std::uint64_t> index;  // per topic, in play order
+    Statement messages = db.prepare("SELECT topic_id, data FROM messages ORDER BY timestamp, id");
+    while (messages.step()) {
+      const std::int64_t id = messages.column_int64(0);
+      const auto name = topic_names.find(id);
+      if (name == topic_names.end())
+        throw ArgumentError("bag '" + options.bag + "' (" + f + "): a message of topic id " +
+                            std::to_string(id) + ", which the topics table does not list");
+      const std::uint64_t i = index[id]++;
+      try {
+        (void)find_message_type(name->second)->decode(messages.column_blob(1));
+      } catch (const ToolError& e) {
+        throw ArgumentError("bag '" + options.bag + "' (" + f + "): " + name->second +
+                            " message " + std::to_string(i) + ": " + e.what() +
+                            "; nothing published");
+      }
+    }
+  }
+
   dds::ParticipantOptions po;
   po.name = options.node_name;
   po.domain_id = options.domain_id;

@@ -101,6 +101,13 @@ Value decode(const std::vector<std::uint8_t>& bytes) {
     throw ToolError("a " + ros_type_name(type.getName()) + " payload of " +
                     std::to_string(bytes.size()) + " bytes does not decode");
   }
+  // The generated deserializer stops where the message ends: a longer payload than the type can
+  // hold is not one of its samples (a writer could not have sent it).
+  if (bytes.size() > type.m_typeSize) {
+    throw ToolError("a " + ros_type_name(type.getName()) + " payload of " +
+                    std::to_string(bytes.size()) + " bytes is longer than the type's " +
+                    std::to_string(type.m_typeSize) + "-byte maximum");
+  }
   return to_value(message);
 }
 

@@ -11,6 +11,7 @@
 #include <sqlite3.h>
 
 #include <algorithm>
+#include <chrono>
 #include <bit>
 #include <cstdint>
 #include <cstdlib>
@@ -20,6 +21,8 @@
 #include <vector>
 
 #include <fastdds/rtps/common/SerializedPayload.h>
+
+#include "corvus/msg/simPubSubTypes.h"
 
 #include "nodes/tools/bag.hpp"
 #include "nodes/tools/raw_endpoint.hpp"
@@ -533,6 +536,43 @@ TEST(BagExportErrors, AMessageThatDoesNotDecodeIsARunTimeError) {
                                          "': torn_0.db3 message 2 (/policy/request): a "
                                          "corvus/msg/Request payload of 20 bytes does not decode");
   }
+}
+
+// `bag play` decodes every payload before it publishes anything: a torn one, or one longer than its
+// type can hold (a 100 kB /sim/clock), refuses the whole bag naming the topic and the message.
+TEST(BagPlayErrors, ABagWithAPayloadThatDoesNotDecodeIsRefusedBeforeAnythingIsPublished) {
+  TempDir tmp("corvus_bag_play_test_");
+  const fs::path torn_bag = tmp.path / "torn";
+  std::vector<std::uint8_t> torn = serialized<msg::RequestPubSubType>(request_with(1, 13, "ppo"));
+  torn.resize(20);
+  write_bag(torn_bag, {{"/policy/request", "corvus/msg/Request"}},
+            {{"/policy/request", kT0, serialized<msg::RequestPubSubType>(request_with(0, 2, "x"))},
+             {"/policy/request", kT0 + 1, torn}});
+  const fs::path long_bag = tmp.path / "long";
+  std::vector<std::uint8_t> huge = serialized<msg::ClockPubSubType>(msg::Clock{});
+  huge.resize(100000, 0x5a);
+  write_bag(long_bag, {{"/sim/clock", "corvus/msg/Clock"}}, {{"/sim/clock", kT0, huge}});
+  const auto refusal = [](const fs::path& bag) {
+    ct::PlayOptions o;
+    o.bag = bag.string();
+    o.domain_id = 208;
+    o.wait_for_readers = std::chrono::milliseconds(0);
+    try {
+      ct::play_bag(o, {});
+    } catch (const ct::ArgumentError& e) {
+      return std::string(e.what());
+    }
+    return std::string("played");
+  };
+  EXPECT_EQ(refusal(torn_bag), "bag '" + torn_bag.string() +
+                                   "' (torn_0.db3): /policy/request message 1: a "
+                                   "corvus/msg/Request payload of 20 bytes does not decode; "
+                                   "nothing published");
+  const std::string too_long = refusal(long_bag);
+  EXPECT_NE(too_long.find("/sim/clock message 0: a corvus/msg/Clock payload of 100000 bytes is "
+                          "longer than the type's"),
+            std::string::npos)
+      << too_long;
 }
 
 // ---- the bag of the command-line tests ----------------------------------------------------------
