@@ -245,6 +245,17 @@ corvus_cli_refusal(eval_mte_past_the_end "--missed-thrust-start-step: expected a
                    eval --scenario low_thrust --missed-thrust-start-step 40 --episodes 1)
 corvus_cli_refusal(eval_mte_wrong_scenario "only for --scenario low_thrust"
                    eval --missed-thrust-start-step 3 --episodes 1)
+# Numbers whose conversion would overflow or never come (issue 18): refused naming the option/key.
+set(LT_LAUNCH ${CMAKE_SOURCE_DIR}/launch_configs/low_thrust.yaml)
+corvus_cli_refusal(launch_pace_huge "--pace: value 1e308 is not a finite number" launch ${LT_LAUNCH} --pace 1e308 --print)
+corvus_cli_refusal(launch_pace_nan "--pace: value nan is not a finite number" launch ${LT_LAUNCH} --pace nan --print)
+corvus_cli_refusal(launch_sigint_nan "--sigint-grace: value nan" launch ${LT_LAUNCH} --sigint-grace nan --print)
+corvus_cli_refusal(launch_sigterm_nan "--sigterm-grace: value nan" launch ${LT_LAUNCH} --sigterm-grace nan --print)
+corvus_cli_refusal(launch_config_deadline_huge "config_deadline_s: expected at most 86400, got 1e\\+10"
+                   launch ${LT_LAUNCH} --set nodes.sim.parameters.config_deadline_s=1e10 --print)
+corvus_cli_refusal(launch_command_deadline_huge "command_deadline_s: expected at most 86400"
+                   launch ${LT_LAUNCH} --set nodes.executive.parameters.command_deadline_s=1e10 --print)
+corvus_cli_refusal(fault_wait_nan "--wait: value nan" fault inject --missed-thrust --start-step 3 --wait nan)
 add_test(NAME cli.plot_low_thrust
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_low_thrust_test.sh ${CORVUS_EXE}
                  ${CMAKE_SOURCE_DIR})

@@ -3,11 +3,28 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <cmath>
 #include <functional>
+#include <string>
 
 namespace corvus::cli {
 
 using Command = std::function<int()>;
+
+/// A number in [lo, hi] that is finite: CLI::Range lets NaN through (every comparison with it is
+/// false), and a NaN deadline or rate would never come or overflow a conversion.
+inline CLI::Validator finite_range(double lo, double hi) {
+  return CLI::Validator(
+      [lo, hi](std::string& text) -> std::string {
+        double v = 0.0;
+        if (!CLI::detail::lexical_cast(text, v)) return "'" + text + "' is not a number";
+        if (!std::isfinite(v) || v < lo || v > hi)
+          return "value " + text + " is not a finite number in [" + CLI::detail::to_string(lo) +
+                 ", " + CLI::detail::to_string(hi) + "]";
+        return {};
+      },
+      "FLOAT in [" + CLI::detail::to_string(lo) + " - " + CLI::detail::to_string(hi) + "]");
+}
 
 Command add_eval_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);

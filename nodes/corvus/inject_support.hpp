@@ -12,6 +12,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include "nodes/corvus/commands.hpp"
+
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
 
@@ -41,7 +43,7 @@ inline void add_injection_options(CLI::App& cmd, std::optional<int>& domain_id, 
   cmd.add_option("--domain-id", domain_id, "DDS domain id (else CORVUS_DOMAIN_ID, else 0)")
       ->check(CLI::Range(0, dds::kMaxDomainId));
   cmd.add_option("--wait", wait_s, "Seconds to wait for readers and acknowledgments")
-      ->check(CLI::Range(0.0, 3600.0))
+      ->check(finite_range(0.0, 3600.0))
       ->capture_default_str();
   cmd.add_option("--min-readers", min_readers, "Readers that must be matched")
       ->check(CLI::Range(0, 1000))

@@ -72,15 +72,15 @@ Command add_launch_command(CLI::App& app) {
   cmd->add_option("--record", opts->record, "Record every topic with `corvus bag record` to DIR");
   opts->pace_option =
       cmd->add_option("--pace", opts->pace, "Run the sim paced at RATE x wall clock")
-          ->check(CLI::PositiveNumber);
+          ->check(finite_range(1e-9, 1e12));
   opts->sigint_option =
       cmd->add_option("--sigint-grace", opts->sigint_grace,
                       "Seconds from SIGINT to SIGTERM when stopping (default: the file's, 5)")
-          ->check(CLI::Range(0.0, 3600.0));
+          ->check(finite_range(0.0, 3600.0));
   opts->sigterm_option =
       cmd->add_option("--sigterm-grace", opts->sigterm_grace,
                       "Seconds from SIGTERM to SIGKILL when stopping (default: the file's, 3)")
-          ->check(CLI::Range(0.0, 3600.0));
+          ->check(finite_range(0.0, 3600.0));
   cmd->add_flag("--print", opts->print,
                 "Check the file and print each node's command; start nothing");
 

@@ -61,12 +61,14 @@ std::vector<NodeKind> build_table() {
            .help = "lockstep: wait for /fsw/config each step; paced: rate x wall clock"},
           {.name = "rate",
            .type = T::kPositive,
+           .max = 1e12,
            .when_key = "mode",
            .when_value = "paced",
            .help = "sim seconds per wall second (paced mode)"},
           {.name = "config_deadline_s",
            .type = T::kPositive,
            .default_value = "5",
+           .max = 86400,
            .help = "wall seconds to wait for /fsw/config of a step (lockstep)"},
           {.name = "summary",
            .type = T::kOutputFile,
@@ -80,6 +82,7 @@ std::vector<NodeKind> build_table() {
           {.name = "clock_hz",
            .type = T::kPositive,
            .default_value = "10",
+           .max = 10000,
            .when_key = "mode",
            .when_value = "paced",
            .help = "wall-clock ticks of /sim/clock per second between decision steps (paced)"},
@@ -133,6 +136,7 @@ std::vector<NodeKind> build_table() {
                               {.name = "command_deadline_s",
                                .type = T::kPositive,
                                .default_value = "2",
+                               .max = 86400,
                                .help = "wall seconds without a command before the safe mode"}}});
   kinds.push_back(NodeKind{.name = "ground",
                            .executable = "corvus-ground",
@@ -200,8 +204,12 @@ ParameterSet::Value read_value(const Section& s, const ParamSpec& p,
       return s.choice(key, std::vector<std::string>(p.choices.begin(), p.choices.end()));
     case ParamType::kUnsigned:
       return static_cast<std::uint64_t>(s.integer(key, 0, LLONG_MAX));
-    case ParamType::kPositive:
-      return s.positive(key);
+    case ParamType::kPositive: {
+      const double v = s.positive(key);
+      if (p.max > 0.0 && v > p.max)
+        s.fail(key, "expected at most " + format_double(p.max) + ", got " + format_double(v));
+      return v;
+    }
     case ParamType::kBoolean:
       return s.boolean(key);
     case ParamType::kInputFile: {
