@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace corvus::config {
@@ -29,10 +30,37 @@ std::string scalar_text(const YAML::Node& node) {
 
 }  // namespace
 
+namespace {
+// yaml-cpp keeps both entries of a key given twice in a mapping and a lookup finds the first, so
+// the second would be ignored silently: refused, naming the line of each.
+void refuse_duplicate_keys(const YAML::Node& node, const std::string& source,
+                           const std::string& path) {
+  if (node.IsSequence()) {
+    for (std::size_t i = 0; i < node.size(); ++i)
+      refuse_duplicate_keys(node[i], source, path + "." + std::to_string(i));
+    return;
+  }
+  if (!node.IsMap()) return;
+  std::map<std::string, int> seen;  // key -> its first line
+  for (const auto& kv : node) {
+    const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("<complex key>");
+    const int line = kv.first.Mark().line + 1;
+    const std::string full = path.empty() ? key : path + "." + key;
+    if (const auto it = seen.find(key); it != seen.end())
+      throw ConfigError(source + ": " + full.substr(0, 200) + ": duplicate key '" +
+                        key.substr(0, 80) + "' (line " + std::to_string(line) +
+                        "; first on line " + std::to_string(it->second) + ")");
+    seen.emplace(key, line);
+    refuse_duplicate_keys(kv.second, source, full);
+  }
+}
+}  // namespace
+
 Document Document::parse(std::string_view text, std::string source) {
   try {
     YAML::Node root = YAML::Load(std::string(text));
     if (!root.IsMap()) throw ConfigError(source + ": the document is not a YAML mapping");
+    refuse_duplicate_keys(root, source, "");
     return Document(root, std::move(source));
   } catch (const YAML::Exception& e) {
     throw ConfigError(source + ": line " + std::to_string(e.mark.line + 1) +

@@ -8,6 +8,7 @@
 #include <optional>
 #include <string>
 
+#include "sim/config/yaml_config.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
 
 namespace corvus {
@@ -162,3 +163,22 @@ TEST(EarthImagingScenario, EverySiteIsCheckedNotOnlyTheChosenOne) {
 
 }  // namespace
 }  // namespace corvus
+
+// A key given twice in any mapping of any file we read is refused with both lines (yaml-cpp
+// would keep the first silently), nested mappings and mappings inside sequences included.
+TEST(YamlDocument, AKeyGivenTwiceIsRefusedNamingBothLines) {
+  const auto refusal = [](const std::string& text) {
+    try {
+      corvus::config::Document::parse(text, "f.yaml");
+    } catch (const corvus::config::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(refusal("a: 1\nb: 2\na: 3\n"), "f.yaml: a: duplicate key 'a' (line 3; first on line 1)");
+  EXPECT_EQ(refusal("a:\n  x: 1\n  y: 2\n  x: 5\n"),
+            "f.yaml: a.x: duplicate key 'x' (line 4; first on line 2)");
+  EXPECT_EQ(refusal("nodes:\n  - {k: 1, k: 2}\n"),
+            "f.yaml: nodes.0.k: duplicate key 'k' (line 2; first on line 2)");
+  EXPECT_EQ(refusal("a: 1\nb: {a: 2}\n"), "accepted");  // the same name in another mapping
+}
