@@ -6,7 +6,8 @@
 
 namespace corvus {
 
-/// Throws std::runtime_error naming `path` if the file cannot be written or replaced.
+/// Throws std::runtime_error naming `path` if the file cannot be written or replaced, or if `path`
+/// exists and is not a regular file (a directory, a device node, a FIFO, a symbolic link).
 void write_file_atomically(const std::string& path, const std::string& text);
 
 }  // namespace corvus
