@@ -257,6 +257,9 @@ corvus_cli_refusal(launch_config_deadline_huge "config_deadline_s: expected at m
 corvus_cli_refusal(launch_command_deadline_huge "command_deadline_s: expected at most 86400"
                    launch ${LT_LAUNCH} --set nodes.executive.parameters.command_deadline_s=1e10 --print)
 corvus_cli_refusal(fault_wait_nan "--wait: value nan" fault inject --missed-thrust --start-step 3 --wait nan)
+corvus_cli_refusal(eval_seed_negative "--seed: '-1' is not an integer" eval --episodes 1 --seed -1)
+corvus_cli_refusal(eval_seed_too_big "--seed: '18446744073709551616' is not an integer"
+                   eval --episodes 1 --seed 18446744073709551616)
 add_test(NAME cli.plot_low_thrust
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_low_thrust_test.sh ${CORVUS_EXE}
                  ${CMAKE_SOURCE_DIR})

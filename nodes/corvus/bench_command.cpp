@@ -71,7 +71,8 @@ Command add_bench_command(CLI::App& app) {
   cmd->add_option("--episodes", opts->episodes, "Episodes per measurement")
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
-  cmd->add_option("--seed", opts->seed, "First episode seed")->capture_default_str();
+  cmd->add_option("--seed", opts->seed, "First episode seed")
+      ->check(unsigned_64())->capture_default_str();
   cmd->add_option("--set", opts->overrides, "Override a scenario key: key.path=value")->take_all();
   cmd->require_subcommand(0, 1);
 
@@ -140,6 +141,7 @@ Command add_bench_command(CLI::App& app) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   small_body_cmd->add_option("--seed", small_body_opts->seed, "First episode seed in process")
+      ->check(unsigned_64())
       ->capture_default_str();
   small_body_cmd
       ->add_option("--set", small_body_opts->overrides,
@@ -174,6 +176,7 @@ Command add_bench_command(CLI::App& app) {
       ->check(CLI::Range(1, 10000000))
       ->capture_default_str();
   low_thrust_cmd->add_option("--seed", low_thrust_opts->seed, "First episode seed")
+      ->check(unsigned_64())
       ->capture_default_str();
   low_thrust_cmd->add_option("--policy", low_thrust_opts->policy_file, "Network policy file")
       ->capture_default_str();

@@ -3,7 +3,9 @@
 #pragma once
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <functional>
 #include <string>
 
@@ -35,5 +37,19 @@ Command add_bag_command(CLI::App& app);
 Command add_outage_command(CLI::App& app);
 Command add_optimize_command(CLI::App& app);
 Command add_fault_command(CLI::App& app);
+
+/// An unsigned 64-bit integer written as digits only: CLI11 wraps "-1" to 2^64 − 1 and saturates
+/// "18446744073709551616", so two different seeds would fly the same episode.
+inline CLI::Validator unsigned_64() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        std::uint64_t v = 0;
+        const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+        if (text.empty() || ec != std::errc{} || end != text.data() + text.size())
+          return "'" + text + "' is not an integer in [0, 18446744073709551615]";
+        return {};
+      },
+      "UINT64");
+}
 
 }  // namespace corvus::cli

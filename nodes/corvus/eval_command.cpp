@@ -163,6 +163,7 @@ Command add_eval_command(CLI::App& app) {
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();
   cmd->add_option("--seed", opts->seed, "Seed of the first episode (then seed+1, ...)")
+      ->check(unsigned_64())
       ->capture_default_str();
   CLI::Option* shield_option =
       cmd->add_option("--shield", opts->shield,

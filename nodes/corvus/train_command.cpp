@@ -88,7 +88,8 @@ Command add_train_command(CLI::App& app) {
       ->required();
   cmd->add_option("--out", opts->out, "The policy file to write")->required();
   cmd->add_option("--seed", opts->seed,
-                  "Seed of the run (default 1; when resuming, the checkpoint's)");
+                  "Seed of the run (default 1; when resuming, the checkpoint's)")
+      ->check(unsigned_64());
   cmd->add_option("--threads", opts->threads, "Rollout threads (results do not depend on it)")
       ->check(CLI::Range(1, 1024))
       ->capture_default_str();
