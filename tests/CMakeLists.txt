@@ -152,7 +152,7 @@ corvus_cli_refusal(launch_missing_parameter
                    "missing_parameter.yaml: nodes.sim.parameters.seed: missing required parameter"
                    launch ${LAUNCH_DATA}/missing_parameter.yaml)
 corvus_cli_refusal(launch_duplicate_name
-                   "duplicate_name.yaml: nodes.sim: duplicate node name \\(first defined on line 5\\)"
+                   "duplicate_name.yaml: nodes.sim: duplicate key 'sim' \\(line 6; first on line 5\\)"
                    launch ${LAUNCH_DATA}/duplicate_name.yaml)
 corvus_cli_refusal(launch_bad_value
                    "bad_value.yaml: nodes.sim.parameters.mode: 'warp' is not one of: lockstep, paced"
@@ -172,7 +172,7 @@ corvus_cli_refusal(launch_bad_pace "--pace" launch ${LAUNCH_DATA}/no_sim.yaml --
 # ---- corvus outage inject: arguments are checked before any DDS entity exists.
 corvus_cli_refusal(outage_unknown_station "outage inject --station boulder: expected one of: canberra, goldstone, madrid, all"
                    outage inject --station boulder --start 0 --duration 10)
-corvus_cli_refusal(outage_bad_duration "outage inject --duration: expected sim seconds > 0"
+corvus_cli_refusal(outage_bad_duration "--duration: value -5 is not a finite number"
                    outage inject --station madrid --start 0 --duration -5)
 corvus_cli_refusal(outage_no_station "--station is required" outage inject --start 0)
 corvus_cli_refusal(outage_no_reader "0 reader\\(s\\) of /ground/outage matched within 0.2 s, expected 1"
@@ -189,8 +189,8 @@ corvus_cli_refusal(topic_bad_domain "--domain-id 999: expected 0..232" topic lis
 corvus_cli_refusal(bag_info_missing "corvus bag: bag '/nonexistent/bag': no such directory"
                    bag info /nonexistent/bag)
 corvus_cli_refusal(bag_play_missing "bag '/nonexistent/bag': no such directory" bag play /nonexistent/bag)
-corvus_cli_refusal(bag_play_bad_rate "--rate 0: must be a positive number" bag play /nonexistent/bag -r 0)
-corvus_cli_refusal(bag_play_negative_rate "--rate -2: must be a positive number"
+corvus_cli_refusal(bag_play_bad_rate "--rate: value 0 is not a finite number in \\[1e-06, 1e\\+06\\]" bag play /nonexistent/bag -r 0)
+corvus_cli_refusal(bag_play_negative_rate "--rate: value -2 is not a finite number"
                    bag play /nonexistent/bag -r -2)
 corvus_cli_refusal(bag_record_no_topics "name the topics to record, or -a" bag record -o /nonexistent/x)
 corvus_cli_refusal(bag_record_unknown_topic "unknown topic '/sim/clok'" bag record -o /nonexistent/x /sim/clok)
@@ -214,7 +214,7 @@ corvus_cli_refusal(bag_export_unknown_field
                    "^corvus bag export: --fields header.nope: /sim/resources \\(corvus/msg/Resources\\) has no field 'header.nope'"
                    bag export ${BAG_EXPORT_CLI_BAG} --topic /sim/resources --fields header.step,header.nope)
 corvus_cli_refusal(bag_export_unwritable
-                   "^corvus bag export: /nonexistent/dir/out.csv: cannot open for writing$"
+                   "^corvus bag export: /nonexistent/dir/out.csv: cannot open for writing \\(No such file or directory\\)$"
                    bag export ${BAG_EXPORT_CLI_BAG} --topic /sim/resources -o /nonexistent/dir/out.csv)
 corvus_cli_refusal(bag_export_no_topic "--topic is required" bag export ${BAG_EXPORT_CLI_BAG})
 add_test(NAME cli.bag_export_stdout
@@ -260,6 +260,10 @@ corvus_cli_refusal(fault_wait_nan "--wait: value nan" fault inject --missed-thru
 corvus_cli_refusal(eval_seed_negative "--seed: '-1' is not an integer" eval --episodes 1 --seed -1)
 corvus_cli_refusal(eval_seed_too_big "--seed: '18446744073709551616' is not an integer"
                    eval --episodes 1 --seed 18446744073709551616)
+corvus_cli_refusal(topic_hz_window_negative "--window" topic hz /sim/clock --window -1)
+corvus_cli_refusal(bag_play_rate_tiny "--rate: value 1e-300 is not a finite number" bag play /nonexistent -r 1e-300)
+corvus_cli_refusal(outage_start_huge "--start: value 1e300 is not a finite number"
+                   outage inject --station all --start 1e300 --wait 0)
 add_test(NAME cli.plot_low_thrust
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_low_thrust_test.sh ${CORVUS_EXE}
                  ${CMAKE_SOURCE_DIR})

@@ -74,6 +74,7 @@ Command add_bag_command(CLI::App& app) {
   play->add_option("--domain-id", opts->domain_id, "DDS domain id (else CORVUS_DOMAIN_ID, else 0)");
   play->add_option("bag", opts->bag, "Bag directory")->required();
   play->add_option("-r,--rate", opts->rate, "Playback rate (2 = twice as fast)")
+      ->check(finite_range(1e-6, 1e6))
       ->capture_default_str();
   play->add_option("--wait-for-readers", opts->wait_for_readers,
                    "Seconds to wait for subscribers before the first message")

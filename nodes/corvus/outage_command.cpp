@@ -79,9 +79,12 @@ Command add_outage_command(CLI::App& app) {
   outage->require_subcommand(1);
   CLI::App* cmd = outage->add_subcommand("inject", "Publish an outage on /ground/outage");
   cmd->add_option("--station", opts->station, "Station name, or 'all'")->required();
+  // At most 1e9 s (31 years) each: sim nanoseconds are int64.
   cmd->add_option("--start", opts->start_s, "Start, sim seconds since the scenario epoch")
-      ->required();
-  cmd->add_option("--duration", opts->duration_s, "Sim seconds (omitted: until further notice)");
+      ->required()
+      ->check(finite_range(0.0, 1e9));
+  cmd->add_option("--duration", opts->duration_s, "Sim seconds (omitted: until further notice)")
+      ->check(finite_range(1e-9, 1e9));
   cmd->add_option("--id", opts->id, "Outage id (default: derived from station, start, duration)");
   cmd->add_option("--reason", opts->reason, "Why, for logs and bags");
   cmd->add_flag("--cancel", opts->cancel, "Revoke the outage with this id instead");

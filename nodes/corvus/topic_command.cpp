@@ -76,6 +76,7 @@ Command add_topic_command(CLI::App& app) {
   add_domain_option(hz, *opts);
   hz->add_option("topic", opts->topic, "Topic name, e.g. /sim/clock")->required();
   hz->add_option("-w,--window", opts->window, "Intervals in the statistics window")
+      ->check(CLI::NonNegativeNumber)  // -1 would wrap to 2^64 − 1; 0 is refused below
       ->capture_default_str();
 
   return [opts, list, info, echo, hz]() {

@@ -826,7 +826,7 @@ TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
        "executive, ground, process)"},
       {"  sim: {node: sim}\n", "nodes.sim.parameters.seed: missing required parameter"},
       {"  sim: {node: sim, parameters: {seed: 1}}\n  sim: {node: nav}\n",
-       "nodes.sim: duplicate node name (first defined on line 4)"},
+       "nodes.sim: duplicate key 'sim' (line 5; first on line 4)"},
       {"  sim: {node: sim, parameters: {seed: -5}}\n",
        "nodes.sim.parameters.seed: value -5 is outside [0, 9223372036854775807]"},
       {"  sim: {node: sim, parameters: {seed: many}}\n",
