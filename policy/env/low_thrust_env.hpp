@@ -30,6 +30,11 @@ struct LowThrustStepResult {
 };
 
 struct LowThrustEnvOptions {
+  LowThrustEnvOptions() = default;
+  LowThrustEnvOptions(bool shield,  // NOLINT(google-explicit-constructor): {shield, fault}
+                      std::optional<sim::low_thrust::MissedThrust> fault = std::nullopt)
+      : shield_enabled(shield), missed_thrust_fault(fault) {}
+
   bool shield_enabled = false;  // the paper flies no shield
   /// A missed-thrust event injected as a fault in every episode: the ground component's scripted
   /// fault, handed to the sim component as the graph's /fault/thruster carries it.
