@@ -36,32 +36,30 @@ class Transcription {
 
   /// The objective and every constraint at x, from segment `from` on (states_[from] must hold
   /// the state at the start of segment `from` for this x): writes g[from … N+1].
-  double evaluate_from(const double* x, int from, double* g) {
-    lt::SpacecraftState s = states_[static_cast<std::size_t>(from)];
-    for (int k = from; k < n_; ++k) {
-      const Eigen::Vector3d xk(x[3 * k], x[3 * k + 1], x[3 * k + 2]);
-      g[k] = xk.squaredNorm() * s.mass * s.mass;
-      s = lt::impulse_and_coast(s, xk * unit_impulse_, s_.exhaust_velocity, s_.segment_time());
-    }
-    return terminal(s, g);
-  }
+  double evaluate_from(const double* x, int from, double* g) { return fly(x, from, g, false); }
 
   /// Recomputes the states along x, then the objective and constraints.
   double evaluate(const double* x, double* g) {
-    lt::SpacecraftState s{s_.earth_position, s_.earth_velocity, 1.0};
-    states_[0] = s;
-    for (int k = 0; k < n_; ++k) {
-      const Eigen::Vector3d xk(x[3 * k], x[3 * k + 1], x[3 * k + 2]);
-      g[k] = xk.squaredNorm() * s.mass * s.mass;
-      s = lt::impulse_and_coast(s, xk * unit_impulse_, s_.exhaust_velocity, s_.segment_time());
-      states_[static_cast<std::size_t>(k) + 1] = s;
-    }
-    return terminal(s, g);
+    states_[0] = {s_.earth_position, s_.earth_velocity, 1.0};
+    return fly(x, 0, g, true);
   }
 
   double unit_impulse() const { return unit_impulse_; }
 
  private:
+  // Segments from..N−1 (eq. 8's constraint, then eq. 10), then the terminal rows; `record` keeps
+  // each segment's start state for the differences that restart there.
+  double fly(const double* x, int from, double* g, bool record) {
+    lt::SpacecraftState s = states_[static_cast<std::size_t>(from)];
+    for (int k = from; k < n_; ++k) {
+      const Eigen::Vector3d xk(x[3 * k], x[3 * k + 1], x[3 * k + 2]);
+      g[k] = xk.squaredNorm() * s.mass * s.mass;
+      s = lt::impulse_and_coast(s, xk * unit_impulse_, s_.exhaust_velocity, s_.segment_time());
+      if (record) states_[static_cast<std::size_t>(k) + 1] = s;
+    }
+    return terminal(s, g);
+  }
+
   double terminal(const lt::SpacecraftState& s_n, double* g) const {
     const double max_n = lt::max_impulse(s_.max_thrust, s_n.mass, s_.segment_time());
     const lt::Rendezvous r =

@@ -63,7 +63,8 @@ int publish_confirmed(const dds::Topic<PubSubT>& topic, const typename PubSubT::
   dds::Writer writer(participant, topic);
   const auto wait = std::chrono::duration_cast<std::chrono::nanoseconds>(
       std::chrono::duration<double>(in.wait_s));
-  const char* name = topic.info.name.data();
+  const std::string topic_name(topic.info.name);
+  const char* name = topic_name.c_str();
   if (!writer.wait_for_readers(in.min_readers, wait)) {
     std::fprintf(stderr,
                  "corvus %s: %d reader(s) of %s matched within %.3g s, expected %d (is %s "
