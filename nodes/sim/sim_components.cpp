@@ -1,5 +1,6 @@
 #include "nodes/sim/sim_components.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -138,6 +139,13 @@ void SmallBodySimComponent::on_latched(const msg::Schedule& schedule, graph::Nod
 void SmallBodySimComponent::fly_schedule(const msg::Schedule& schedule) {
   world_.set_downlink_windows(graph::schedule_windows(schedule));
   revision_ = schedule.revision();
+}
+
+int SmallBodySimComponent::max_steps() const {
+  const SmallBodyScenario& s = setup_.scenario;
+  const double shortest = std::min(
+      {s.nominal_mode_duration_s, s.map_mode_duration_s, s.navigation_mode_duration_s});
+  return static_cast<int>(std::ceil(s.horizon_s / shortest)) + 1;
 }
 
 void SmallBodySimComponent::reset(std::uint64_t seed) {

@@ -114,9 +114,6 @@ class SmallBodySimComponent {
   /// The final boundary goes out in full, so navigation reports its last estimate (the position
   /// error of the last step); then /sim/clock says episode_done.
   static constexpr bool final_boundary_in_full = true;
-  /// Sec. II.H: at most 7 days of 1000-s navigation steps.
-  static constexpr int kMaxSteps = 700;
-
   explicit SmallBodySimComponent(const policy::SmallBodySetup& setup);
   explicit SmallBodySimComponent(const launch::ParameterSet& p);
 
@@ -146,9 +143,11 @@ class SmallBodySimComponent {
   std::int64_t step() const { return world_.telemetry().step; }
   double time_s() const { return world_.time_s(); }
   double held_duration_s() const { return held_.duration_s; }
-  bool done() const { return done_ || steps_ >= kMaxSteps; }
+  /// The episode ends only at the horizon or a failure (Sec. II.H): no step cap.
+  bool done() const { return done_; }
   int steps_taken() const { return steps_; }
-  int max_steps() const { return kMaxSteps; }
+  /// The most steps the horizon holds: every step at least the shortest mode's duration.
+  int max_steps() const;
   double horizon_s() const { return setup_.scenario.horizon_s; }
   bool shield_enabled() const { return shield_enabled_; }
   int action_count() const { return actions_; }

@@ -63,6 +63,7 @@ constexpr int kRogueDomain = 230;
 constexpr int kLateJoinerDomain = 228;
 constexpr int kNavDrillDomain = 229;
 constexpr int kPacedDomain = 231;
+constexpr int kLongMissionDomain = 140;
 constexpr std::uint64_t kSeed = 1000;  // the launch files' seed
 constexpr int kDownlink = 10;          // Sec. II.H: action 10, downlink
 
@@ -309,6 +310,22 @@ TEST(SmallBodyGraph, EkfMissionMatchesTheInProcessRun) {
   // The EKF ran at every boundary (Sec. IV.C) and its error is the filter's, not zero.
   EXPECT_EQ(ref.navigation_updates, ref.steps);
   EXPECT_GT(ref.mean_position_error_m, 0.0);
+}
+
+TEST(SmallBodyGraph, MonthLongMissionFliesPastSevenHundredStepsAndMatchesTheInProcessRun) {
+  // 31 days: no step cap hides in a node; the episode ends at the horizon in both runners.
+  const std::string horizon = "episode.horizon_s=2678400";
+  TempDir dir("corvus_sb_month_");
+  const Mission m = launch(kSource / "launch_configs/small_body.yaml", dir, kLongMissionDomain,
+                           {"--set", "parameters.set=[" + horizon + "]"});
+  const policy::SmallBodyEpisodeMetrics ref = in_process({horizon}, {});
+  EXPECT_GT(ref.steps, 700);
+  expect_same_mission(m, ref);
+  // Flown to the horizon, not to a failure: the executive cuts the last step there (Sec. II.H).
+  EXPECT_FALSE(ref.failed);
+  EXPECT_NEAR(ref.days, 31.0, 1e-9);
+  ASSERT_TRUE(m.summary.is_object());
+  EXPECT_EQ(m.summary.at("episodes").at(0).at("days").get<double>(), ref.days);
 }
 
 TEST(SmallBodyGraph, NavigationModeMissionMatchesTheInProcessRun) {
