@@ -23,6 +23,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <optional>
 #include <string>
 #include <tuple>
 #include <vector>
@@ -107,7 +108,16 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
   auto observed = make_readers(
       participant, wake, observed_decl, requires { m.awaiting(std::int64_t{}); });
   auto& config_r = *std::get<0>(ins).reader;
-  const auto& check_config = std::get<0>(ins).check;
+  const auto& check_form = std::get<0>(ins).check;
+  // Well-formed, and for the step being flown consistent with what the sim knows (its scenario's
+  // step durations and the executive's record replayed on the sim's state).
+  const auto check_config = [&](const Config& c) -> std::optional<std::string> {
+    if (auto why = check_form(c)) return why;
+    if constexpr (requires { m.check_step(c); }) {
+      if (c.header().step() == m.step()) return m.check_step(c);
+    }
+    return std::nullopt;
+  };
 
   // Start: every reader of step 0 must be there (state streams are VOLATILE). The nodes create
   // their upstream readers only after their own writers matched, so this covers the whole chain.

@@ -74,6 +74,47 @@ void EarthImagingSimComponent::fill_boundary(SimBoundary& out, bool episode_done
   graph::fill_science(tm, scenario_, t_a_, t_b_, last_reward_, sci.msg);
 }
 
+std::optional<std::string> EarthImagingSimComponent::check_step(const msg::FswConfig& m) const {
+  const std::int64_t step_ns = std::llround(scenario_.decision_step_s * 1e9);
+  if (m.duration_ns() != step_ns)
+    return "duration_ns " + std::to_string(m.duration_ns()) + " is not the scenario's step (" +
+           std::to_string(step_ns) + ")";
+  const msg::ExecutiveRecord& r = m.record();
+  const int executed = r.executed_mode();
+  if (executed != m.mode()) return std::string("record: executed_mode is not the mode configured");
+  // The mode-switch model: the commanded mode, or the previous one when the switch failed.
+  const bool kept = r.mode_switch_failed() && previous_mode_ >= 0 &&
+                    r.commanded_mode() != previous_mode_ && executed == previous_mode_;
+  if (executed != r.commanded_mode() && !kept)
+    return std::string("record: executed_mode is neither the commanded mode nor a failed switch's");
+  if (r.mode_switch() != (previous_mode_ >= 0 && executed != previous_mode_))
+    return std::string("record: mode_switch disagrees with the previous mode flown");
+  // Table of modes (000 Sec. III).
+  const FswConfiguration table = executive::ModeExecutive({scenario_.decision_step_s, {}})
+                                     .configure(static_cast<executive::ImagingMode>(executed));
+  if (m.pointing() != static_cast<std::uint8_t>(table.pointing) ||
+      m.instrument() != static_cast<std::uint8_t>(table.instrument) ||
+      m.momentum_dump() != table.momentum_dump)
+    return "pointing, instrument or momentum_dump is not mode " + std::to_string(executed) + "'s";
+  // The imaging FSM from the sim's own counters and access (eqs 2-4).
+  const bool in_access = world_.telemetry().target_view.in_access;
+  if (r.in_access() != in_access) return std::string("record: in_access disagrees with the sim");
+  executive::ImagingFsm fsm({scenario_.image_a_interval_s, scenario_.image_b_interval_s});
+  fsm.reset(t_a_, t_b_);
+  const executive::PreferredModes preferred = fsm.preferred();
+  const auto mode = static_cast<executive::ImagingMode>(executed);
+  const bool took = fsm.advance(mode, in_access, scenario_.decision_step_s);
+  if (r.preferred_mode_mask() != preferred.mask || r.image_a() != (took && executed == 0) ||
+      r.image_b() != (took && executed == 1) ||
+      r.matched_preference() != (took && preferred.contains(mode)) ||
+      r.time_since_capture_s().size() != 2 ||
+      r.time_since_capture_s()[0] != fsm.time_since_image_a_s() ||
+      r.time_since_capture_s()[1] != fsm.time_since_image_b_s())
+    return std::string(
+        "record: the images or T_A, T_B disagree with the imaging FSM (eqs 2-4) on the sim's state");
+  return std::nullopt;
+}
+
 void EarthImagingSimComponent::fly(const msg::FswConfig* config_in) {
   const std::int64_t k = world_.telemetry().step;
   policy::EarthImagingStepInfo& info = info_;
@@ -124,7 +165,11 @@ void EarthImagingSimComponent::fly(const msg::FswConfig* config_in) {
 // ---- small_body ---------------------------------------------------------------------------------
 
 SmallBodySimComponent::SmallBodySimComponent(const policy::SmallBodySetup& setup)
-    : setup_(setup), actions_(graph::small_body_action_count(setup_)), world_(setup_.scenario) {}
+    : setup_(setup),
+      actions_(graph::small_body_action_count(setup_)),
+      world_(setup_.scenario),
+      checker_(setup_.scenario, policy::small_body_flight_state(setup_.mdp.observation),
+               setup_.mdp.navigation_action) {}
 
 SmallBodySimComponent::SmallBodySimComponent(const launch::ParameterSet& p)
     : SmallBodySimComponent(graph::load_small_body_setup(p)) {}
@@ -182,6 +227,37 @@ void SmallBodySimComponent::fill_boundary(SimBoundary& out, bool episode_done) c
   graph::fill_small_body_resources(tm, setup_.scenario, res.msg);
   graph::fill_small_body_science(tm, waypoint_change_time_s_, last_reward_, sci.msg);
   graph::fill_small_body_truth(tm, world_.trajectory_hash(), truth.msg);
+}
+
+std::optional<std::string> SmallBodySimComponent::check_step(const msg::FswConfig& m) const {
+  const msg::ExecutiveRecord& r = m.record();
+  if (r.executed_mode() != m.mode() || r.commanded_mode() != m.mode())
+    return std::string("record: commanded and executed modes are not the mode configured");
+  // The executive's configuration of this mode from the sim's state (Sec. II.H).
+  const double now_s = ns_to_seconds(world_.telemetry().time_ns);
+  executive::SmallBodyExecutive& exec = checker_;
+  exec.reset(held_.waypoint, waypoint_change_time_s_);
+  const executive::SmallBodyExecutiveStep ex =
+      exec.step(m.mode(), now_s, small_body::HillState::Zero());
+  const SmallBodyConfiguration& c = ex.config;
+  const std::int64_t duration_ns = std::llround(c.duration_s * 1e9);
+  if (m.duration_ns() != duration_ns)
+    return "duration_ns " + std::to_string(m.duration_ns()) + " is not mode " +
+           std::to_string(m.mode()) + "'s step (" + std::to_string(duration_ns) + ")";
+  if (m.waypoint() != small_body::waypoint_flat_index(c.waypoint) ||
+      r.waypoint_move() != ex.waypoint_move || r.waypoint_changed() != ex.waypoint_changed ||
+      r.waypoint_change_time_s() != exec.waypoints().last_change_time_s())
+    return std::string("waypoint or its record disagrees with the 8000-s rule on the sim's state");
+  const SmallBodyConfiguration got = graph::to_small_body_configuration(m);
+  if (got.pointing != c.pointing || got.instrument != c.instrument ||
+      got.transmitter_on != c.transmitter_on || got.navigation_update != c.navigation_update ||
+      m.momentum_dump())
+    return "pointing, instrument, transmitter or nav_update is not mode " +
+           std::to_string(m.mode()) + "'s (Table 4)";
+  if (m.control_on_estimate() != c.control_on_estimate ||
+      m.control_dead_band() != c.control_dead_band)
+    return std::string("control_on_estimate or control_dead_band is not the scenario's");
+  return std::nullopt;
 }
 
 void SmallBodySimComponent::fly(const msg::FswConfig* config_in) {
@@ -272,6 +348,14 @@ void LowThrustSimComponent::fill_boundary(SimBoundary& out, bool episode_done) c
   graph::fill_low_thrust_measurement(tm, si_, meas.msg);
   graph::fill_low_thrust_resources(tm, si_, res.msg);
   graph::fill_low_thrust_science(tm, info_.outcome.reward, sci.msg);
+}
+
+std::optional<std::string> LowThrustSimComponent::check_step(const msg::FswConfig& m) const {
+  const std::int64_t segment_ns = std::llround(scenario_.segment_time() * si_.time_s * 1e9);
+  if (m.duration_ns() != segment_ns)
+    return "duration_ns " + std::to_string(m.duration_ns()) + " is not one segment (" +
+           std::to_string(segment_ns) + ")";
+  return std::nullopt;
 }
 
 void LowThrustSimComponent::fly(const msg::FswConfig* config) {

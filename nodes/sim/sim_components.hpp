@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <string_view>
 #include <tuple>
 #include <vector>
@@ -24,6 +25,7 @@
 #include "corvus/msg/ground.h"
 #include "corvus/msg/sim.h"
 #include "nodes/executive/earth_imaging_executive.hpp"
+#include "nodes/executive/small_body_executive.hpp"
 #include "nodes/launch/node_schema.hpp"
 #include "nodes/step/earth_imaging_messages.hpp"
 #include "nodes/step/low_thrust_messages.hpp"
@@ -70,6 +72,11 @@ class EarthImagingSimComponent {
 
   void reset(std::uint64_t seed);
   void fill_boundary(SimBoundary& out, bool episode_done) const;
+  /// A well-formed configuration of the step about to be flown against what the sim knows: the
+  /// scenario's step duration, the mode table (000 Sec. III), the mode-switch model and the
+  /// imaging FSM's record (eqs 2-4) recomputed from the sim's own T_A, T_B and access. nullopt:
+  /// consistent; otherwise why it is refused (the graph's sim drops it and holds the last one).
+  std::optional<std::string> check_step(const msg::FswConfig& config) const;
   void fly(const msg::FswConfig* config);
 
   std::int64_t step() const { return world_.telemetry().step; }
@@ -138,6 +145,11 @@ class SmallBodySimComponent {
 
   void reset(std::uint64_t seed);
   void fill_boundary(SimBoundary& out, bool episode_done) const;
+  /// A well-formed configuration of the step about to be flown against what the sim knows: the
+  /// executive's configuration of its mode recomputed from the sim's waypoint, the executive's
+  /// last waypoint change and the time (Sec. II.H: Table 4, the mode durations cut at the
+  /// horizon, the 8000-s rule), and the scenario's navigation set-up. nullopt: consistent.
+  std::optional<std::string> check_step(const msg::FswConfig& config) const;
   void fly(const msg::FswConfig* config);
 
   std::int64_t step() const { return world_.telemetry().step; }
@@ -161,6 +173,8 @@ class SmallBodySimComponent {
   policy::SmallBodySetup setup_;
   int actions_;
   SmallBodySim world_;
+  /// The executive's logic, which check_step replays on the sim's state (scratch).
+  mutable executive::SmallBodyExecutive checker_;
   std::optional<std::uint32_t> revision_;
   SmallBodyConfiguration held_;
   std::uint64_t seed_ = 0;
@@ -207,6 +221,8 @@ class LowThrustSimComponent {
 
   void reset(std::uint64_t seed);
   void fill_boundary(SimBoundary& out, bool episode_done) const;
+  /// A well-formed configuration against the scenario: one segment long (t_f / N).
+  std::optional<std::string> check_step(const msg::FswConfig& config) const;
   /// Step k on the configuration's impulse; without one the segment is a coast (the held
   /// configuration of a thruster is off: repeating an impulse would spend propellant nobody
   /// commanded).

@@ -9,6 +9,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <limits>
+#include <mutex>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <thread>
@@ -38,6 +40,7 @@ constexpr int kParityDomain = 226;
 constexpr int kRogueDomain = 227;
 constexpr int kLunarDomain = 224;
 constexpr int kPacedDomain = 225;
+constexpr int kForgerDomain = 141;
 // 0.1 s of wall clock a decision step and a 50 ms command deadline: twice the margin of 3600 x,
 // at which 8 of 80 runs missed a deadline with both cores saturated by other work.
 constexpr int kPaceRate = 1800;
@@ -249,6 +252,73 @@ TEST(GraphParity, RoguePublisherIsRejectedAndMissionUnaffected) {
   }
   SCOPED_TRACE(output);
   expect_parity(nlohmann::json::parse(read_file(summary)), run_in_process());
+}
+
+// A participant that reads /sim/clock and answers every boundary at once with forged
+// configurations of that very step, ahead of the executive: a 1e15-ns step, an image the imaging
+// FSM did not take (T_A reset with no access), a failed mode switch the executive never drew. The
+// sim refuses each against its own state and flies the executive's; the mission is unchanged.
+TEST(GraphParity, ForgedConfigurationsOfTheCurrentStepAreRefusedAndMissionUnaffected) {
+  TempDir dir("corvus_graph_forged_");
+  const fs::path summary = dir.path / "summary.json";
+  const fs::path log = dir.path / "launch.log";
+
+  corvus::dds::ParticipantOptions po;
+  po.name = "forger";
+  po.domain_id = kForgerDomain;
+  corvus::dds::Participant forger(po);
+  corvus::dds::Writer configs(forger, corvus::dds::topics::fsw_config);
+  std::mutex mutex;
+  std::atomic<std::uint64_t> sent{0};
+  corvus::dds::QosOverrides deep;
+  deep.depth = 64;
+  corvus::dds::ReaderOptions<corvus::msg::Clock> co;
+  co.qos = deep;
+  co.on_sample = [&](const corvus::msg::Clock& c, const auto&) {
+    if (c.episode_done()) return;
+    const std::lock_guard lock(mutex);
+    corvus::msg::FswConfig f;
+    f.header().source() = "executive";
+    f.header().step(c.header().step());
+    f.header().sim_time_ns(c.header().sim_time_ns());
+    f.command_step(c.header().step());
+    f.mode(0);  // image A, nadir, imager A (000 Sec. III)
+    f.pointing(corvus::msg::POINTING_NADIR);
+    f.instrument(corvus::msg::INSTRUMENT_IMAGER_A);
+    f.duration_ns(1'000'000'000'000'000);
+    corvus::msg::ExecutiveRecord& r = f.record();
+    r.requested_mode(0);
+    r.commanded_mode(0);
+    r.executed_mode(0);
+    r.time_since_capture_s({0.0, 0.0});
+    configs.publish(f);
+    // The scenario's step (180 s), with an image booked from nothing.
+    f.duration_ns(180'000'000'000);
+    r.image_a(true);
+    configs.publish(f);
+    r.image_a(false);  // a switch that "failed" into a mode never flown before
+    r.commanded_mode(3);
+    r.mode_switch_failed(true);
+    configs.publish(f);
+    sent += 3;
+  };
+  std::optional<corvus::dds::Reader<corvus::msg::ClockPubSubType>> clock;
+  clock.emplace(forger, corvus::dds::topics::sim_clock, co);
+  std::this_thread::sleep_for(200ms);
+  const RunResult run = run_launch(kForgerDomain, summary, log, 45s);
+  clock.reset();
+  const std::string output = read_file(log);
+  ASSERT_FALSE(run.timed_out) << output;
+  ASSERT_EQ(run.exit_code, 0) << output;
+  EXPECT_GT(sent.load(), 0u);
+  EXPECT_NE(output.find("duration_ns 1000000000000000 is not the scenario's step (180000000000)"),
+            std::string::npos)
+      << output;
+  EXPECT_NE(output.find("record: "), std::string::npos) << output;
+  SCOPED_TRACE(output);
+  const nlohmann::json s = nlohmann::json::parse(read_file(summary));
+  EXPECT_EQ(s.at("graph").at("configs_missing").get<int>(), 0);
+  expect_parity(s, run_in_process());
 }
 
 }  // namespace
