@@ -75,7 +75,7 @@ corvus_integration_test(dds_malformed_test corvus_tools corvus_test_support)
 corvus_integration_test(graph_small_body_test corvus_dds corvus_eval corvus_test_support)
 corvus_integration_test(graph_start_test corvus_graph corvus_test_support)
 corvus_integration_test(graph_tools_test corvus_graph corvus_tools corvus_test_support)
-corvus_integration_test(launch_test corvus_launch corvus_launch_checks)
+corvus_integration_test(launch_test corvus_launch corvus_launch_checks corvus_dds)
 corvus_integration_test(topic_tools_test corvus_tools)
 
 add_executable(corvus_test_shm_cleanup ${CMAKE_CURRENT_SOURCE_DIR}/shm_cleanup_main.cpp)
@@ -90,6 +90,13 @@ function(corvus_cli_refusal name pattern)
   add_test(NAME cli.${name} COMMAND ${EXPECT_FAILURE} "${pattern}" ${CORVUS_EXE} ${ARGN})
 endfunction()
 corvus_cli_refusal(no_verb "A subcommand is required")
+# `corvus launch` runs every node's --check before anything starts (issue 18).
+foreach(case policy_truncated policy_nan policy_other_scenario safe_mode_unknown
+        nav_mode_of_another_scenario profile_not_dds)
+  add_test(NAME cli.launch_check_${case}
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/launch_check_test.sh ${case} ${CORVUS_EXE}
+                   ${PROJECT_SOURCE_DIR})
+endforeach()
 corvus_cli_refusal(unknown_verb "unknown verb .fly. \\(expected one of: eval, bench, train, launch" fly)
 corvus_cli_refusal(unknown_scenario "--scenario.*mars" eval --scenario mars)
 corvus_cli_refusal(unknown_policy "--policy.*genius" eval --policy genius)

@@ -105,12 +105,17 @@ Command add_launch_command(CLI::App& app) {
     const launch::FileStamp summary_before =
         desc.summary_path.empty() ? launch::FileStamp{} : launch::file_stamp(desc.summary_path);
     const std::string started = launch::utc_now_iso8601();
-    note("launching " + desc.name + " from " + desc.file + " on domain " +
-         std::to_string(desc.domain_id) + " (" + std::to_string(desc.nodes.size()) + " nodes)");
-    std::fflush(stderr);
     launch::LaunchOutcome outcome;
     {
       launch::Supervisor supervisor(desc.nodes, so);
+      // Every node's parameters and files (scenario, policy file, DDS profile) before any starts.
+      if (const auto why = supervisor.check_nodes()) {
+        note("FAILED: " + desc.file + ": " + *why + "; nothing was started");
+        return 2;
+      }
+      note("launching " + desc.name + " from " + desc.file + " on domain " +
+           std::to_string(desc.domain_id) + " (" + std::to_string(desc.nodes.size()) + " nodes)");
+      std::fflush(stderr);
       outcome = supervisor.run();
     }
     for (const std::string& line : launch::node_summary_lines(outcome)) note(line);

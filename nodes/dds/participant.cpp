@@ -296,6 +296,12 @@ const LoadedProfile& load_profile(const std::string& explicit_path) {
   return *loaded;
 }
 
+}  // namespace
+
+void check_profile(const std::string& explicit_path) { (void)load_profile(explicit_path); }
+
+namespace {
+
 // The profile's QoS with the transports of `choice` (loopback_default: unchanged). shm_only moves
 // discovery onto shared memory too: its metatraffic unicast locator and initial peer are SHM
 // unicast locators of this host (as the SHM transport itself makes them, port 0 so Fast DDS fills

@@ -119,6 +119,11 @@ std::optional<std::string> locator_violation(const LocatorInfo& locator);
 /// The text of the embedded profile (nodes/dds/profiles/corvus_loopback.xml).
 std::string_view embedded_profile_text();
 
+/// Loads the DDS profile a participant of this process would use (`explicit_path`, else
+/// CORVUS_DDS_PROFILE, else the embedded one) and finds its participant profile, without creating
+/// a participant. Throws DdsError with one line naming the file.
+void check_profile(const std::string& explicit_path);
+
 namespace detail {
 
 /// Shared state of a participant. Endpoints keep it alive, so a late endpoint destructor never

@@ -194,6 +194,16 @@ bool is_fastdds_shm_file(std::string_view name) {
          starts_with(name, "fast_datasharing_") || starts_with(name, "sem.fast_datasharing_");
 }
 
+bool is_fastdds_segment_file(std::string_view name) {
+  constexpr std::string_view prefix = "fastrtps_";
+  if (!starts_with(name, prefix)) return false;
+  std::string_view rest = name.substr(prefix.size());
+  if (ends_with(rest, "_el") || ends_with(rest, "_sl")) rest.remove_suffix(3);
+  return rest.size() == 16 && std::all_of(rest.begin(), rest.end(), [](char c) {
+           return (c >= '0' && c <= '9') || (c >= 'a' && c <= 'f');
+         });
+}
+
 std::vector<std::string> list_fastdds_shm_files(const std::string& directory) {
   std::vector<std::string> out;
   for (std::string& n : list_directory(directory)) {
@@ -217,7 +227,8 @@ std::vector<std::uint32_t> shm_ports_of_domain(int domain_id, int max_participan
 std::set<std::string> shm_port_file_names(int domain_id) {
   std::set<std::string> names;
   if (domain_id < 0) return names;
-  for (const std::uint32_t port : shm_ports_of_domain(domain_id)) {
+  // Every participant id of the domain: the respawns' ids too (from 32 up, nodes/launch).
+  for (const std::uint32_t port : shm_ports_of_domain(domain_id, kMaxParticipantsPerDomain)) {
     const std::string base = "fastrtps_port" + std::to_string(port);
     names.insert(base);
     names.insert(base + "_el");

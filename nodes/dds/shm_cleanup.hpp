@@ -41,6 +41,9 @@ namespace corvus::dds {
 /// Whether `name` (a file name, no directory) is a Fast DDS shared-memory file.
 bool is_fastdds_shm_file(std::string_view name);
 
+/// Whether `name` is a transport segment's file: fastrtps_<16 hex digits>, or its _el / _sl lock.
+bool is_fastdds_segment_file(std::string_view name);
+
 /// The Fast DDS files in `directory`, sorted.
 std::vector<std::string> list_fastdds_shm_files(const std::string& directory = "/dev/shm");
 
@@ -48,7 +51,12 @@ std::vector<std::string> list_fastdds_shm_files(const std::string& directory = "
 /// participant ids 0 .. max_participants-1, RTPS default port mapping).
 std::vector<std::uint32_t> shm_ports_of_domain(int domain_id, int max_participants = 32);
 
-/// The file names of those ports: the port, its lock files and its mutex (empty for a domain < 0).
+/// Participant ids 0..119 (Fast DDS's limit with the default port mapping): their ports stay
+/// inside the domain's 250-port range, so they never name another domain's.
+inline constexpr int kMaxParticipantsPerDomain = 120;
+
+/// The file names of the ports of every participant id of a domain: the port, its lock files and
+/// its mutex (empty for a domain < 0).
 std::set<std::string> shm_port_file_names(int domain_id);
 
 struct ShmCleanupOptions {

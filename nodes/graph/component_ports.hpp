@@ -251,6 +251,13 @@ int run_scenario_component(std::string_view kind, int argc, char** argv, Run run
     const auto try_one = [&]<class C>() {
       if (code >= 0 || scenario != C::scenario) return;
       C component(args.parameters);
+      if (args.check_only) {
+        // The component was built from its parameters and files; the profile loads without a
+        // participant (nothing joins DDS).
+        dds::check_profile(args.profile);
+        code = 0;
+        return;
+      }
       code = run(args, log, component);
     };
     (try_one.template operator()<Cs>(), ...);

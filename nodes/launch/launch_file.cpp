@@ -419,6 +419,7 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
     } else {
       spec.argv = {find_node_executable(kind, options, c.entry->section).string(), "--name",
                    spec.name, "--domain-id", std::to_string(out.domain_id)};
+      spec.checkable = true;
       if (!out.profile.empty()) {
         spec.argv.push_back("--profile");
         spec.argv.push_back(out.profile);

@@ -47,6 +47,8 @@ struct NodeSpec {
   int respawn_max_retries = -1;  ///< -1: no limit
   bool shutdown_on_exit = false;
   double start_delay_s = 0.0;
+  /// A corvus node executable: `argv` + --check checks its parameters and files without DDS.
+  bool checkable = false;
 };
 
 struct LaunchDescription {

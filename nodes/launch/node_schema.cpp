@@ -442,10 +442,15 @@ NodeArguments parse_node_arguments(std::string_view kind_name,
       option.resize(eq);
       has_value = true;
     }
+    if (option == "--check" && !has_value) {
+      out.check_only = true;
+      continue;
+    }
     if (option != "--name" && option != "--domain-id" && option != "--profile" &&
         option != "--param") {
       throw ConfigError(who + ": " + args[i] +
-                        ": unknown argument (expected --name, --domain-id, --profile, --param)");
+                        ": unknown argument (expected --name, --domain-id, --profile, --param, "
+                        "--check)");
     }
     if (!has_value) {
       if (i + 1 >= args.size()) throw ConfigError(who + ": " + option + ": missing its value");

@@ -3,7 +3,9 @@
 // their own command line) validate against.
 //
 // The node command line (what the launcher passes to every executable but `process`):
-//   corvus-<kind> --name NAME --domain-id N [--profile PATH] [--param key=value ...]
+//   corvus-<kind> --name NAME --domain-id N [--profile PATH] [--param key=value ...] [--check]
+// With --check the executable builds its component (scenario, policy file, ...) and loads the DDS
+// profile, then exits without joining DDS: 0, or one line naming what is wrong.
 // One --param per scalar parameter; a list of strings (e.g. `set`) repeats its key; a list of
 // mappings (`outages`) is one --param whose value is YAML flow text. The value is split from the
 // key at the first '='. Paths given by the launcher are absolute.
@@ -125,6 +127,9 @@ struct NodeArguments {
   std::optional<int> domain_id;  ///< --domain-id; absent: CORVUS_DOMAIN_ID, else 0
   std::string profile;           ///< empty: CORVUS_DDS_PROFILE or the embedded profile
   ParameterSet parameters;
+  /// --check: build the node's component from its parameters and files, load the DDS profile,
+  /// then exit (0, or one line and non-zero) without joining DDS (`corvus launch` runs it first).
+  bool check_only = false;
 };
 
 /// Parses and validates a node executable's command line (arguments after argv[0]) against the

@@ -2,6 +2,7 @@
 
 #include <poll.h>
 #include <signal.h>
+#include <sys/mman.h>
 #include <sys/prctl.h>
 #include <unistd.h>
 
@@ -51,6 +52,77 @@ Supervisor::Supervisor(std::vector<NodeSpec> nodes, SupervisorOptions options)
 
 // Children still running (after an exception) are killed and reaped by ~ChildProcess.
 Supervisor::~Supervisor() = default;
+
+std::optional<std::string> Supervisor::check_nodes(double timeout_s) {
+  struct Check {
+    std::size_t node;
+    UniqueFd output;  // stdout and stderr: an anonymous file, so no pipe can fill up
+    ChildProcess child;
+    std::optional<ExitStatus> status;
+  };
+  std::vector<Check> checks;
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const NodeSpec& spec = nodes_[i].spec;
+    if (!spec.checkable) continue;
+    UniqueFd output(::memfd_create("corvus-node-check", MFD_CLOEXEC));
+    if (!output) throw SystemError("memfd_create", errno);
+    SpawnRequest request;
+    request.argv = spec.argv;
+    request.argv.emplace_back("--check");
+    request.environment = environment_of(spec);
+    request.stdout_fd = output.get();
+    request.stderr_fd = output.get();
+    try {
+      checks.push_back({i, std::move(output), ChildProcess::spawn(request), std::nullopt});
+    } catch (const SpawnError& e) {
+      return "node '" + spec.name + "': " + e.what();
+    }
+  }
+  const auto deadline =
+      Clock::now() + std::chrono::duration_cast<Clock::duration>(
+                         std::chrono::duration<double>(timeout_s));
+  for (Check& c : checks) {
+    while (!(c.status = c.child.try_reap())) {
+      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - Clock::now());
+      if (left.count() <= 0)
+        return "node '" + nodes_[c.node].spec.name + "': its --check did not finish within " +
+               format_seconds(timeout_s);
+      pollfd p{c.child.pidfd(), POLLIN, 0};
+      (void)::poll(&p, 1, static_cast<int>(std::min<long long>(left.count(), 1000)));
+    }
+  }
+  for (Check& c : checks) {
+    if (c.status->success()) continue;
+    // The node's verdict: its last line that names the executable (a library such as Fast DDS
+    // may log after it from a thread of its own), else its last line.
+    std::string text;
+    char buffer[4096];
+    ssize_t n = 0;
+    off_t at = 0;
+    while ((n = ::pread(c.output.get(), buffer, sizeof buffer, at)) > 0) {
+      text.append(buffer, static_cast<std::size_t>(n));
+      at += n;
+    }
+    const std::string& program = nodes_[c.node].spec.argv.front();
+    const std::string executable = program.substr(program.rfind('/') + 1);
+    std::string line;
+    std::string last_line;
+    std::size_t begin = 0;
+    while (begin < text.size()) {
+      std::size_t end = text.find('\n', begin);
+      if (end == std::string::npos) end = text.size();
+      std::string l = text.substr(begin, end - begin);
+      if (!l.empty() && l.back() == '\r') l.pop_back();
+      if (!l.empty()) last_line = l;
+      if (l.rfind(executable, 0) == 0) line = l;
+      begin = end + 1;
+    }
+    if (line.empty()) line = last_line;
+    if (line.empty()) line = "its --check failed (" + c.status->describe() + ")";
+    return "node '" + nodes_[c.node].spec.name + "': " + line;
+  }
+  return std::nullopt;
+}
 
 double Supervisor::seconds(Clock::time_point t) const {
   return std::chrono::duration<double>(t - t0_).count();
@@ -123,7 +195,13 @@ void Supervisor::start(std::size_t index, Clock::time_point now) {
     SpawnRequest request;
     request.argv = node.spec.argv;
     request.environment = environment_of(node.spec);
-    if (!node.outcome.runs.empty()) give_fresh_participant_id(node.spec, request.environment);
+    if (!node.outcome.runs.empty()) {
+      const RunRecord& last = node.outcome.runs.back();
+      if (!last.status.success())
+        clean_shared_memory(node.spec.name + (last.status.signal != 0 ? " was " : " ") +
+                            last.status.describe());
+      give_fresh_participant_id(node.spec, request.environment);
+    }
     request.stdout_fd = out.write.get();
     request.stderr_fd = err.write.get();
     ChildProcess child = ChildProcess::spawn(request);
@@ -224,9 +302,10 @@ void Supervisor::on_exit(std::size_t index, ExitStatus status, Clock::time_point
     return;
   }
 
-  // A killed node's shared-memory files are removed at the end of the launch, not now: its peers
-  // still map its port until they drop the dead participant (a respawn takes another id and port,
-  // give_fresh_participant_id).
+  // A killed node's files are removed at the end of the launch, and before each respawn, so a
+  // crash loop does not pile them up (start()): by the clean-up's rule a live process's file is
+  // never removed, and a respawn takes another participant id and port
+  // (give_fresh_participant_id), so no one reopens the dead one's.
   if (status.signal != 0 && killed_while_running_.empty())
     killed_while_running_ = node.spec.name + " was " + status.describe();
   if (status.success()) {
@@ -361,6 +440,37 @@ void Supervisor::clean_shared_memory(const std::string& after) {
   }
 }
 
+// What a killed launch (or anything else) left on this domain: its SHM ports (the RTPS port
+// mapping names the domain), and transport segments, which carry no domain, whose lock files
+// nobody holds (Fast DDS's own test of a dead segment, as `fastdds shm clean` applies it). The
+// domain is this launch's: a port of it that no process on this host maps or holds open is
+// stale now, without the grace an unattributed orphan gets (a process this sandbox hides could
+// only be another graph on the same domain, which cannot run beside this one anyway).
+void Supervisor::clean_before_start() {
+  const std::set<std::string> ports = dds::shm_port_file_names(options_.domain_id);
+  const auto clean = [&](bool domain_ports) {
+    dds::ShmCleanupOptions opts;
+    opts.directory = options_.shm_directory;
+    opts.no_other_participants = domain_ports;
+    opts.select = [&](std::string_view name) {
+      return domain_ports ? ports.count(std::string(name)) > 0
+                          : dds::is_fastdds_segment_file(name);
+    };
+    const dds::ShmCleanupReport report = dds::clean_stale_shm_files(opts);
+    for (const std::string& e : report.errors) say("shared-memory clean-up: " + e);
+    shm_removed_.insert(shm_removed_.end(), report.removed.begin(), report.removed.end());
+    return report.removed;
+  };
+  std::vector<std::string> removed = clean(true);
+  const std::vector<std::string> segments = clean(false);
+  removed.insert(removed.end(), segments.begin(), segments.end());
+  if (!removed.empty()) {
+    say("removed " + std::to_string(removed.size()) +
+        " stale Fast DDS shared-memory files before the start (left by a killed run): " +
+        join_names(removed));
+  }
+}
+
 LaunchOutcome Supervisor::run() {
   t0_ = Clock::now();
   if (options_.adopt_orphans && ::prctl(PR_SET_CHILD_SUBREAPER, 1) != 0) {
@@ -376,7 +486,10 @@ LaunchOutcome Supervisor::run() {
     sigemptyset(&dfl.sa_mask);
     if (::sigaction(SIGCHLD, &dfl, nullptr) != 0) throw SystemError("sigaction(SIGCHLD)", errno);
   }
-  if (options_.clean_shm) shm_baseline_ = dds::list_fastdds_shm_files(options_.shm_directory);
+  if (options_.clean_shm) {
+    clean_before_start();
+    shm_baseline_ = dds::list_fastdds_shm_files(options_.shm_directory);
+  }
   for (Node& n : nodes_) {
     n.start_at = t0_ + std::chrono::duration_cast<Clock::duration>(
                            std::chrono::duration<double>(n.spec.start_delay_s));

@@ -91,6 +91,12 @@ class Supervisor {
   Supervisor(const Supervisor&) = delete;
   Supervisor& operator=(const Supervisor&) = delete;
 
+  /// Before anything starts: runs every corvus node's command with --check (its parameters,
+  /// scenario, policy file and DDS profile, no DDS), all at once, each for at most `timeout_s`.
+  /// Returns the first failure as one line ("node 'policy': <its last line of output>"), or
+  /// nullopt when every node passed.
+  std::optional<std::string> check_nodes(double timeout_s = 60.0);
+
   /// Runs the launch to its end. Throws SystemError only if the supervisor itself cannot go on
   /// (children are then killed and reaped by the destructor).
   LaunchOutcome run();
@@ -131,6 +137,7 @@ class Supervisor {
   void handle_stop_fd(Clock::time_point now);
   void reap_lingering(Clock::time_point now);
   void clean_shared_memory(const std::string& after);
+  void clean_before_start();
   bool any_active() const;
   std::vector<std::string> environment_of(const NodeSpec& spec) const;
   LaunchOutcome finish();

@@ -31,6 +31,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -40,6 +41,7 @@
 #include <gtest/gtest.h>
 
 #include "nodes/dds/participant.hpp"
+#include "nodes/dds/shm_cleanup.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
 #include "tests/support/drill_helpers.hpp"
@@ -59,6 +61,7 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kRespawnDomain = 210;
 constexpr int kNoRespawnDomain = 211;
+constexpr int kKilledLauncherDomain = 142;
 constexpr std::int64_t kKillStep = 20;
 // Small, so that the safe-mode stretch of the drill stays short (about 70 steps without respawn).
 constexpr double kCommandDeadlineS = 0.3;
@@ -482,6 +485,67 @@ TEST(GraphDrill, WithoutRespawnTheMissionEndsInSafeModeAndTheLaunchFailsNamingTh
       seconds_between(run.seen.science_at.at(safe.gap.first),
                       run.config_by_step.at(safe.gap.first).published_ns),
       kCommandDeadlineS, max_safe_mode_latency(run), run.exit_code, run.wall_s);
+}
+
+// The Fast DDS port files of `domain` in /dev/shm.
+std::vector<std::string> port_files_of(int domain) {
+  const std::set<std::string> ports = corvus::dds::shm_port_file_names(domain);
+  std::vector<std::string> out;
+  for (const std::string& f : corvus::dds::list_fastdds_shm_files())
+    if (ports.count(f)) out.push_back(f);
+  return out;
+}
+
+// Whether some process maps or holds open one of `files` of /dev/shm.
+bool any_process_uses(const std::vector<std::string>& files) {
+  for (const auto& proc : fs::directory_iterator("/proc")) {
+    const std::string maps = read_file(proc.path() / "maps");
+    for (const std::string& f : files)
+      if (maps.find("/dev/shm/" + f) != std::string::npos) return true;
+  }
+  return false;
+}
+
+// A launcher killed by SIGKILL cannot clean up: its nodes die (parent-death signal) and leave
+// their shared-memory files. The next launch on the domain removes them before it starts.
+TEST(GraphDrill, ALaunchCleansWhatAKilledLaunchLeftOnItsDomain) {
+  TempDir dir("corvus_killed_launcher_");
+  const std::string file = std::string(CORVUS_SOURCE_DIR) + "/launch_configs/earth_imaging.yaml";
+  const fs::path log = dir.path / "first.log";
+  {
+    ctest::ChildProcess first = ctest::start_launch(file, dir.path / "first.json", log, kKilledLauncherDomain,
+                                      {"--pace", "1000"});
+    const auto until = std::chrono::steady_clock::now() + 30s;
+    while (read_file(log).find("flying seed") == std::string::npos &&
+           std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(50ms);
+    ASSERT_NE(read_file(log).find("flying seed"), std::string::npos) << read_file(log);
+    std::this_thread::sleep_for(1s);
+    ASSERT_EQ(::kill(first.pid(), SIGKILL), 0);
+    EXPECT_EQ(first.wait(10s), 128 + SIGKILL);
+  }
+  // The nodes exit on their parent-death signal (SIGTERM: a graceful exit, which takes a moment);
+  // what they leave stays.
+  const auto until = std::chrono::steady_clock::now() + 20s;
+  std::vector<std::string> left = port_files_of(kKilledLauncherDomain);
+  while (any_process_uses(left) && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(200ms);
+    left = port_files_of(kKilledLauncherDomain);
+  }
+  ASSERT_FALSE(any_process_uses(left)) << "the killed launch's nodes are still running";
+  ASSERT_FALSE(left.empty()) << "a killed launch left nothing to clean (Fast DDS changed?)";
+
+  const fs::path second_log = dir.path / "second.log";
+  ctest::ChildProcess second =
+      ctest::start_launch(file, dir.path / "second.json", second_log, kKilledLauncherDomain);
+  EXPECT_EQ(second.wait_from_start(60s), 0) << read_file(second_log);
+  const std::string out = read_file(second_log);
+  EXPECT_NE(out.find("stale Fast DDS shared-memory files before the start (left by a killed run)"),
+            std::string::npos)
+      << out;
+  for (const std::string& f : left) EXPECT_NE(out.find(f), std::string::npos) << f << "\n" << out;
+  EXPECT_NE(out.find("OK: mission complete"), std::string::npos) << out;
+  EXPECT_TRUE(port_files_of(kKilledLauncherDomain).empty());
 }
 
 }  // namespace

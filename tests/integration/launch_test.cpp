@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <stdlib.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -19,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "nodes/dds/shm_cleanup.hpp"
 #include "nodes/launch/child_process.hpp"
 #include "nodes/launch/launch_file.hpp"
 #include "nodes/launch/launch_report.hpp"
@@ -456,10 +458,17 @@ TEST(Supervisor, KillsAndReapsWhatANodeLeavesInItsGroup) {
 TEST(Supervisor, RemovesOnlyTheStaleSharedMemoryFilesOfItsRun) {
   TempDir dir;
   const fs::path shm = dir.path() / "shm";
-  // Before the launch: a stale segment of someone else, and a stale port of this domain.
+  // Before the launch: a live segment of someone else (its lock held, as a running participant
+  // holds it), a dead segment and a stale port of this domain, as a killed launch leaves them.
   write_file(shm / "fastrtps_aaaaaaaaaaaaaaaa", "x");
   write_file(shm / "fastrtps_aaaaaaaaaaaaaaaa_el", "");
-  const std::string port = "fastrtps_port" + std::to_string(7400 + 250 * 5 + 10);
+  const int live_lock = ::open((shm / "fastrtps_aaaaaaaaaaaaaaaa_el").c_str(), O_RDONLY | O_CLOEXEC);
+  ASSERT_GE(live_lock, 0);
+  ASSERT_EQ(::flock(live_lock, LOCK_SH), 0);
+  write_file(shm / "fastrtps_bbbbbbbbbbbbbbbb", "x");
+  write_file(shm / "fastrtps_bbbbbbbbbbbbbbbb_el", "");
+  // A respawn's participant id (32 and up) on domain 5.
+  const std::string port = "fastrtps_port" + std::to_string(7400 + 250 * 5 + 10 + 2 * 40);
   write_file(shm / port, "x");
   write_file(shm / (port + "_el"), "");
   // The node leaves a segment behind when it is killed.
@@ -472,12 +481,41 @@ TEST(Supervisor, RemovesOnlyTheStaleSharedMemoryFilesOfItsRun) {
   EXPECT_FALSE(fs::exists(seg));
   EXPECT_FALSE(fs::exists(seg + "_el"));
   EXPECT_FALSE(fs::exists(shm / port));
+  EXPECT_FALSE(fs::exists(shm / "fastrtps_bbbbbbbbbbbbbbbb"));
   EXPECT_TRUE(fs::exists(shm / "fastrtps_aaaaaaaaaaaaaaaa"));
   EXPECT_TRUE(fs::exists(shm / "fastrtps_aaaaaaaaaaaaaaaa_el"));
-  EXPECT_EQ(r.outcome.shm_removed.size(), 4u);
-  EXPECT_NE(r.err.find("stale Fast DDS shared-memory files after crash was killed by SIGKILL"),
+  ::close(live_lock);
+  EXPECT_EQ(r.outcome.shm_removed.size(), 6u);
+  EXPECT_NE(r.err.find("removed 4 stale Fast DDS shared-memory files before the start"),
             std::string::npos)
       << r.err;
+  EXPECT_NE(r.err.find("removed 2 stale Fast DDS shared-memory files after crash was killed by "
+                       "SIGKILL"),
+            std::string::npos)
+      << r.err;
+}
+
+TEST(Supervisor, ACrashLoopCleansItsSharedMemoryAsItGoes) {
+  TempDir dir;
+  const fs::path shm = dir.path() / "shm";
+  fs::create_directories(shm);
+  // Run i makes segment i and kills itself; it notes whether run i-1's segment is still there.
+  const std::string script =
+      "cd " + dir.str("") + "; i=$(cat runs 2>/dev/null || echo 0); echo $((i + 1)) > runs; "
+      "if [ $i -gt 0 ] && [ -e " + shm.string() + "/fastrtps_000000000000000$((i - 1)) ]; then "
+      "echo $i >> leftovers; fi; s=" + shm.string() + "/fastrtps_000000000000000$i; "
+      "echo x > $s; : > ${s}_el; kill -KILL $$";
+  NodeSpec n = sh_node("loop", script);
+  n.respawn = true;
+  n.respawn_max_retries = 4;
+  SupervisorOptions o;
+  o.shm_directory = shm.string();
+  o.domain_id = 6;
+  const RunResult r = supervise(dir, {n}, o);
+  EXPECT_EQ(read_text(dir.path() / "runs"), "5\n");
+  EXPECT_FALSE(fs::exists(dir.path() / "leftovers")) << read_text(dir.path() / "leftovers");
+  EXPECT_TRUE(dds::list_fastdds_shm_files(shm.string()).empty());
+  EXPECT_EQ(r.outcome.shm_removed.size(), 10u);
 }
 
 TEST(Supervisor, ANodeThatCannotStartStopsTheLaunch) {
@@ -1052,7 +1090,7 @@ TEST_F(LaunchFileTest, NodesParseWhatTheLauncherPasses) {
             "corvus-sim: --domain-id 999: expected an integer in [0, 232]");
   EXPECT_EQ(error_of("sim", with({"--verbose"})),
             "corvus-sim: --verbose: unknown argument (expected --name, --domain-id, --profile, "
-            "--param)");
+            "--param, --check)");
   EXPECT_EQ(error_of("sim", with({"--param"})), "corvus-sim: --param: missing its value");
   const NodeArguments paced = parse_node_arguments(
       "sim", with({"--param", "seed=3", "--param=mode=paced", "--param", "rate=10"}));
