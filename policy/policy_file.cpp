@@ -79,27 +79,9 @@ constexpr long long kMaxSize = 1'000'000;  // any one layer width / observation 
 // ---------------------------------------------------------------------------------------------
 // Text helpers
 
-/// 'text' with control characters escaped, so messages stay on one line.
+/// 'text' with control characters escaped (messages stay on one line), cut at 80 characters.
 std::string in_quotes(std::string_view text) {
-  std::string out = "'";
-  for (const char c : text) {
-    const auto u = static_cast<unsigned char>(c);
-    if (c == '\n') {
-      out += "\\n";
-    } else if (c == '\t') {
-      out += "\\t";
-    } else if (c == '\\') {
-      out += "\\\\";
-    } else if (u < 0x20 || u == 0x7f) {
-      constexpr char kHex[] = "0123456789abcdef";
-      out += "\\x";
-      out += kHex[u >> 4];
-      out += kHex[u & 0xf];
-    } else {
-      out += c;
-    }
-  }
-  return out + "'";
+  return config::quote(text);
 }
 
 std::string index_field(std::string_view key, std::size_t i) {
@@ -243,12 +225,12 @@ void emit_text(YAML::Emitter& out, const std::string& text) {
           << 0 << YAML::EndMap;
     if (probe.good()) {
       try {
-        const YAML::Node back = YAML::Load(probe.c_str());
+        const YAML::Node back = config::parse_yaml(probe.c_str(), "literal block probe");
         if (back["a"]["t"].IsScalar() && back["a"]["t"].Scalar() == text) {
           out << YAML::Literal << body;
           return;
         }
-      } catch (const YAML::Exception&) {
+      } catch (const config::ConfigError&) {
         // fall through to the double-quoted form
       }
     }

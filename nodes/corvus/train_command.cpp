@@ -103,7 +103,7 @@ Command add_train_command(CLI::App& app) {
         policy::load_train_config(opts->config, policy::training_scenarios());
     if (config.scenario != opts->scenario) {
       throw config::ConfigError("--scenario " + opts->scenario + ": " + opts->config +
-                                " is a config for scenario '" + config.scenario + "'");
+                                " is a config for scenario " + config::quote(config.scenario));
     }
     // The overrides are checked here, before anything is printed or written: the config's own
     // first, so that an error in them names the config file and key.

@@ -110,7 +110,7 @@ std::string resolve_program(const std::string& program, const fs::path& base,
     const fs::path candidate = fs::path(dir) / program;
     if (is_executable_file(candidate)) return absolute_normal(candidate, fs::current_path());
   }
-  params.fail("command", "cannot find the program '" + program + "' in PATH");
+  params.fail("command", "cannot find the program " + config::quote(program) + " in PATH");
 }
 
 // Every input of the launch's corvus nodes has a writer among them (the scenario's topology,
@@ -229,7 +229,7 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
   std::set<std::string> external_topics;
   if (root.has("external_topics")) {
     for (const std::string& t : root.strings("external_topics")) {
-      if (!dds::find_topic(t)) root.fail("external_topics", "unknown topic '" + t + "'");
+      if (!dds::find_topic(t)) root.fail("external_topics", "unknown topic " + config::quote(t));
       external_topics.insert(t);
     }
   }
@@ -263,8 +263,8 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
     const std::string kind_name = node.string("node");
     const NodeKind* kind = find_node_kind(kind_name);
     if (kind == nullptr) {
-      node.fail("node", "unknown node kind '" + kind_name +
-                            "' (expected one of: " + node_kind_names() + ")");
+      node.fail("node", "unknown node kind " + config::quote(kind_name) +
+                            " (expected one of: " + node_kind_names() + ")");
     }
     entries.push_back(NodeEntry{name, std::move(node), kind});
   }
@@ -372,7 +372,7 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
       for (const std::string& peer : split_node_names(values.text("peers"))) {
         if (std::find(heartbeat_nodes.begin(), heartbeat_nodes.end(), peer) ==
             heartbeat_nodes.end())
-          params.fail("peers", "'" + peer + "' is not a corvus node of this launch (" +
+          params.fail("peers", config::quote(peer) + " is not a corvus node of this launch (" +
                                    (heartbeat_nodes.empty() ? std::string("none")
                                                             : join(heartbeat_nodes, ", ")) +
                                    ")");

@@ -238,8 +238,8 @@ ParameterSet::Value read_value(const Section& s, const ParamSpec& p,
       for (std::size_t i = 0; i < v.size(); ++i) {
         const std::size_t eq = v[i].find('=');
         if (eq == std::string::npos || eq == 0)
-          s.fail(key,
-                 "element " + std::to_string(i) + ": expected key.path=value, got '" + v[i] + "'");
+          s.fail(key, "element " + std::to_string(i) + ": expected key.path=value, got " +
+                          config::quote(v[i]));
       }
       return v;
     }
@@ -249,7 +249,8 @@ ParameterSet::Value read_value(const Section& s, const ParamSpec& p,
         Outage outage;
         outage.station = o.string("station");
         if (!is_ground_station(outage.station))
-          o.fail("station", "'" + outage.station + "' is not one of: " + ground_station_names());
+          o.fail("station",
+                 config::quote(outage.station) + " is not one of: " + ground_station_names());
         outage.start_s = o.number("start_s", 0.0, 1e12);
         outage.duration_s = o.positive("duration_s");
         o.finish();
@@ -265,7 +266,8 @@ ParameterSet::Value read_value(const Section& s, const ParamSpec& p,
     case ParamType::kNodeNames: {
       std::string v = s.string(key);
       for (const std::string& name : split_node_names(v)) {
-        if (name.empty()) s.fail(key, "expected node names separated by commas, got '" + v + "'");
+        if (name.empty())
+          s.fail(key, "expected node names separated by commas, got " + config::quote(v));
       }
       return v;
     }
@@ -484,11 +486,7 @@ NodeArguments parse_node_arguments(std::string_view kind_name,
       if (list) {
         params[key].push_back(text);
       } else if (spec->type == ParamType::kOutages) {
-        try {
-          params[key] = YAML::Load(text);
-        } catch (const YAML::Exception& e) {
-          throw ConfigError(who + " --param " + key + ": malformed YAML: " + e.msg);
-        }
+        params[key] = config::parse_yaml(text, who + " --param " + key);
       } else {
         params[key] = text;
       }

@@ -66,11 +66,11 @@ std::vector<std::string> read_name_list(const Section& sec, std::string_view key
                       std::to_string(names.size()));
   for (std::size_t i = 0; i < names.size(); ++i) {
     if (!is_identifier(names[i]))
-      sec.fail(key, std::string(what) + " '" + names[i] +
-                        "' is not a name (letters, digits and _, not starting with a digit)");
+      sec.fail(key, std::string(what) + " " + config::quote(names[i]) +
+                        " is not a name (letters, digits and _, not starting with a digit)");
     for (std::size_t j = 0; j < i; ++j)
       if (names[j] == names[i])
-        sec.fail(key, std::string("duplicate ") + what + " '" + names[i] + "'");
+        sec.fail(key, std::string("duplicate ") + what + " " + config::quote(names[i]));
   }
   return names;
 }
@@ -81,7 +81,7 @@ std::vector<std::string> unique_keys(const Section& sec, const char* what) {
   for (std::size_t i = 0; i < keys.size(); ++i)
     for (std::size_t j = 0; j < i; ++j)
       if (keys[j] == keys[i])
-        sec.fail(keys[i], std::string("duplicate ") + what + " '" + keys[i] + "'");
+        sec.fail(keys[i], std::string("duplicate ") + what + " " + config::quote(keys[i]));
   return keys;
 }
 
@@ -208,7 +208,8 @@ SafetySpec load_safety_spec(const config::Document& doc) {
   const Section root(doc, doc.root(), "");
 
   spec.name = root.string("safety_spec");
-  if (!is_identifier(spec.name)) root.fail("safety_spec", "'" + spec.name + "' is not a name");
+  if (!is_identifier(spec.name))
+    root.fail("safety_spec", config::quote(spec.name) + " is not a name");
   root.integer("version", 1, 1);
   if (root.has("description")) root.string("description");
 
@@ -225,15 +226,15 @@ SafetySpec load_safety_spec(const config::Document& doc) {
   if (static_cast<int>(pred_names.size()) > kMaxPredicates)
     root.fail("predicates", "at most " + std::to_string(kMaxPredicates) + " predicates");
   for (const auto& pn : pred_names) {
-    if (!is_identifier(pn)) preds.fail(pn, "'" + pn + "' is not a name");
+    if (!is_identifier(pn)) preds.fail(pn, config::quote(pn) + " is not a name");
     const Section p = preds.section(pn);
     Predicate pred;
     pred.name = pn;
     const std::string var = p.string("variable");
     const auto vi = find(spec.telemetry, var);
     if (!vi)
-      p.fail("variable",
-             "unknown telemetry variable '" + var + "' (telemetry: " + join(spec.telemetry) + ")");
+      p.fail("variable", "unknown telemetry variable " + config::quote(var) +
+                             " (telemetry: " + join(spec.telemetry) + ")");
     pred.variable = *vi;
     const std::string op = p.choice("op", {"<", "<=", ">", ">="});
     pred.op = op == "<"    ? Comparison::less
@@ -256,10 +257,10 @@ SafetySpec load_safety_spec(const config::Document& doc) {
     const Section& s = state_secs[i];
     AbstractState st;
     st.name = s.string("name");
-    if (!is_identifier(st.name)) s.fail("name", "'" + st.name + "' is not a name");
+    if (!is_identifier(st.name)) s.fail("name", config::quote(st.name) + " is not a name");
     if (const auto prev = find(state_names, st.name))
-      s.fail("name",
-             "duplicate state name '" + st.name + "' (also states[" + std::to_string(*prev) + "])");
+      s.fail("name", "duplicate state name " + config::quote(st.name) + " (also states[" +
+                         std::to_string(*prev) + "])");
     const bool has_all = s.has("when");
     const bool has_any = s.has("when_any");
     if (has_all && has_any)
@@ -272,10 +273,11 @@ SafetySpec load_safety_spec(const config::Document& doc) {
       for (std::size_t k = 0; k < names.size(); ++k) {
         const auto pi = find(pred_names, names[k]);
         if (!pi)
-          s.fail(key,
-                 "unknown predicate '" + names[k] + "' (predicates: " + join(pred_names) + ")");
+          s.fail(key, "unknown predicate " + config::quote(names[k]) +
+                          " (predicates: " + join(pred_names) + ")");
         for (std::size_t j = 0; j < k; ++j)
-          if (names[j] == names[k]) s.fail(key, "predicate '" + names[k] + "' is listed twice");
+          if (names[j] == names[k])
+            s.fail(key, "predicate " + config::quote(names[k]) + " is listed twice");
         st.predicates.push_back(*pi);
       }
     }
@@ -299,8 +301,8 @@ SafetySpec load_safety_spec(const config::Document& doc) {
       state_secs[i].fail(c == Condition::all_of ? "when" : "when_any",
                          "the default state `safe` takes no predicates: it holds otherwise");
     if (!is_safe && c == Condition::otherwise)
-      state_secs[i].fail("name", "state '" + spec.states[i].name +
-                                     "' has no predicates; only the default state `safe` may "
+      state_secs[i].fail("name", "state " + config::quote(spec.states[i].name) +
+                                     " has no predicates; only the default state `safe` may "
                                      "(add `when` or `when_any`)");
   }
   if (spec.safe_state != n_states - 1)
@@ -366,10 +368,10 @@ SafetySpec load_safety_spec(const config::Document& doc) {
     }
     if (all_shadowed)
       state_secs[j].fail(spec.states[j].condition == Condition::all_of ? "when" : "when_any",
-                         "state '" + spec.states[j].name +
-                             "' can never be classified: whenever its predicates hold, the "
-                             "earlier state '" +
-                             spec.states[shadow].name + "' matches first");
+                         "state " + config::quote(spec.states[j].name) +
+                             " can never be classified: whenever its predicates hold, the "
+                             "earlier state " +
+                             config::quote(spec.states[shadow].name) + " matches first");
   }
 
   // ---- game (read before the transitions: it names the failure state) ----
@@ -377,12 +379,13 @@ SafetySpec load_safety_spec(const config::Document& doc) {
   spec.objective = game.string("objective");
   const auto target = objective_target(spec.objective);
   if (!target)
-    game.fail("objective", "'" + spec.objective +
-                               "' is not a safety objective of the form \"G !<failure state>\" "
+    game.fail("objective", config::quote(spec.objective) +
+                               " is not a safety objective of the form \"G !<failure state>\" "
                                "(always avoid the failure state)");
   const auto fi = find(state_names, *target);
   if (!fi)
-    game.fail("objective", "unknown state '" + *target + "' (states: " + join(state_names) + ")");
+    game.fail("objective",
+              "unknown state " + config::quote(*target) + " (states: " + join(state_names) + ")");
   if (*fi == spec.safe_state)
     game.fail("objective", "the failure state cannot be the default state `safe`");
   spec.failure_state = *fi;
@@ -396,12 +399,14 @@ SafetySpec load_safety_spec(const config::Document& doc) {
   for (std::size_t k = 0; k < initial.size(); ++k) {
     const auto si = find(state_names, initial[k]);
     if (!si)
-      root.fail("initial",
-                "unknown state '" + initial[k] + "' (states: " + join(state_names) + ")");
+      root.fail("initial", "unknown state " + config::quote(initial[k]) +
+                               " (states: " + join(state_names) + ")");
     if (*si == spec.failure_state)
-      root.fail("initial", "the failure state '" + initial[k] + "' cannot be initial");
+      root.fail("initial",
+                "the failure state " + config::quote(initial[k]) + " cannot be initial");
     for (std::size_t j = 0; j < k; ++j)
-      if (initial[j] == initial[k]) root.fail("initial", "'" + initial[k] + "' is listed twice");
+      if (initial[j] == initial[k])
+        root.fail("initial", config::quote(initial[k]) + " is listed twice");
     spec.initial_states.push_back(*si);
   }
 
@@ -411,7 +416,8 @@ SafetySpec load_safety_spec(const config::Document& doc) {
   const std::vector<std::string> trans_keys = unique_keys(trans, "transition entry");
   for (const auto& k : trans_keys) {
     const auto si = find(state_names, k);
-    if (!si) trans.fail(k, "unknown state '" + k + "' (states: " + join(state_names) + ")");
+    if (!si)
+      trans.fail(k, "unknown state " + config::quote(k) + " (states: " + join(state_names) + ")");
     if (*si == spec.failure_state)
       trans.fail(k, "the failure state is absorbing (T(" + k + "|" + k +
                         ",a) = 1 for every action); give it no transitions");
@@ -430,7 +436,8 @@ SafetySpec load_safety_spec(const config::Document& doc) {
       if (ak != "any") {
         ai = find(spec.actions, ak);
         if (!ai)
-          st.fail(ak, "unknown action '" + ak + "' (actions: " + join(spec.actions) + ", any)");
+          st.fail(ak, "unknown action " + config::quote(ak) + " (actions: " + join(spec.actions) +
+                          ", any)");
       }
       const Section dist = st.section(ak);
       const std::vector<std::string> nkeys = unique_keys(dist, "next state");
@@ -439,7 +446,8 @@ SafetySpec load_safety_spec(const config::Document& doc) {
       for (const auto& nk : nkeys) {
         const auto ni = find(state_names, nk);
         if (!ni)
-          dist.fail(nk, "unknown next state '" + nk + "' (states: " + join(state_names) + ")");
+          dist.fail(nk, "unknown next state " + config::quote(nk) +
+                            " (states: " + join(state_names) + ")");
         const double p = dist.number(nk, 0.0, 1.0);
         row[*ni] = p;
         sum += p;
@@ -463,8 +471,8 @@ SafetySpec load_safety_spec(const config::Document& doc) {
     for (int a = 0; a < n_actions; ++a) {
       if (covered[a]) continue;
       if (!any_row)
-        st.fail(spec.actions[a], "missing: no transition for action '" + spec.actions[a] +
-                                     "' (list it or add `any`)");
+        st.fail(spec.actions[a], "missing: no transition for action " +
+                                     config::quote(spec.actions[a]) + " (list it or add `any`)");
       any_used = true;
       for (int n = 0; n < n_states; ++n) spec.mdp.set_probability(s, a, n, (*any_row)[n]);
     }
@@ -493,8 +501,8 @@ SafetySpec load_safety_spec(const config::Document& doc) {
   }
   for (int s = 0; s < n_states; ++s) {
     if (reached[s]) continue;
-    state_secs[s].fail("name", "state '" + state_names[s] +
-                                   "' is not reachable from the initial states (" + join(initial) +
+    state_secs[s].fail("name", "state " + config::quote(state_names[s]) +
+                                   " is not reachable from the initial states (" + join(initial) +
                                    ") under any action");
   }
 
@@ -502,10 +510,11 @@ SafetySpec load_safety_spec(const config::Document& doc) {
   spec.game = SafetyGame::solve(spec.mdp, horizon, tolerance);
   for (int s = 0; s < n_states; ++s) {
     if (s == spec.failure_state || spec.game.has_safe_action(s)) continue;
-    trans.fail(state_names[s],
-               "state '" + state_names[s] + "' has no safe action: every action reaches '" +
-                   state_names[spec.failure_state] + "' with probability 1 within " +
-                   std::to_string(horizon) + " steps");
+    trans.fail(state_names[s], "state " + config::quote(state_names[s]) +
+                                   " has no safe action: every action reaches " +
+                                   config::quote(state_names[spec.failure_state]) +
+                                   " with probability 1 within " + std::to_string(horizon) +
+                                   " steps");
   }
   return spec;
 }

@@ -14,6 +14,7 @@
 #include "nodes/dds/participant.hpp"
 #include "nodes/tools/raw_endpoint.hpp"
 #include "nodes/tools/sqlite.hpp"
+#include "sim/config/yaml_config.hpp"
 
 namespace corvus::tools {
 
@@ -103,7 +104,7 @@ struct MetadataFile {
 };
 
 MetadataFile parse_metadata(const fs::path& path) {
-  const YAML::Node root = YAML::LoadFile(path.string());
+  const YAML::Node root = config::load_yaml_file(path.string());
   const YAML::Node info = root["rosbag2_bagfile_information"];
   if (!info || !info.IsMap()) throw std::runtime_error("no rosbag2_bagfile_information");
   if (info["storage_identifier"].as<std::string>() != "sqlite3") {

@@ -77,8 +77,8 @@ TrainConfig parse_train_config(const config::Document& document,
       const std::string& o = c.scenario_overrides[i];
       const std::size_t eq = o.find('=');
       if (eq == std::string::npos || eq == 0)
-        root.fail("scenario_overrides",
-                  "element " + std::to_string(i) + " '" + o + "' is not key.path=value");
+        root.fail("scenario_overrides", "element " + std::to_string(i) + " " + config::quote(o) +
+                                            " is not key.path=value");
     }
   }
   c.shield = bool_key(root, "shield", c.shield);
@@ -132,8 +132,8 @@ TrainConfig parse_train_config(const config::Document& document,
         int width = 0;
         const auto [end, ec] = std::from_chars(w.data(), w.data() + w.size(), width);
         if (ec != std::errc() || end != w.data() + w.size() || width < 1 || width > 65536)
-          net.fail("hidden", "element " + std::to_string(i) + " '" + w +
-                                 "' is not a layer width (an integer in [1, 65536])");
+          net.fail("hidden", "element " + std::to_string(i) + " " + config::quote(w) +
+                                 " is not a layer width (an integer in [1, 65536])");
         c.hidden.push_back(width);
       }
     }
@@ -152,7 +152,7 @@ TrainConfig parse_train_config(const config::Document& document,
       if (p.parameter.empty()) s.fail("parameter", "must not be empty");
       for (const ParameterSchedule& q : c.schedules)
         if (q.parameter == p.parameter)
-          s.fail("parameter", "'" + p.parameter + "' is scheduled twice");
+          s.fail("parameter", config::quote(p.parameter) + " is scheduled twice");
       p.start = s.number("start");
       p.end = s.number("end");
       p.start_fraction = range_key(s, "start_fraction", 0.0, 0.0, 1.0);

@@ -473,8 +473,8 @@ TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_
   }
   const TrainingEnv& env0 = *envs[0].env;
   if (env0.scenario() != config.scenario) {
-    throw config::ConfigError(config.source + ": scenario: '" + config.scenario +
-                              "' but the environment is '" + env0.scenario() + "'");
+    throw config::ConfigError(config.source + ": scenario: " + config::quote(config.scenario) +
+                              " but the environment is " + config::quote(env0.scenario()));
   }
   const int obs_size = env0.observation_size();
   const ActionHead head = env0.action_head();
