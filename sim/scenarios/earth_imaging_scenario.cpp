@@ -4,6 +4,7 @@
 #include <optional>
 #include <stdexcept>
 
+#include "sim/central_body.hpp"
 #include "sim/scenarios/scenario_document.hpp"
 #include "sim/time.hpp"
 
@@ -33,6 +34,7 @@ EarthImagingScenario parse_earth_imaging_scenario(const config::Document& doc) {
   const config::Section sites = root.section("sites");
   const std::string chosen = root.string("site");
   bool found = false;
+  std::vector<EarthImagingSite> all_sites;
   for (const std::string& name : sites.keys()) {
     const config::Section e = sites.section(name);
     EarthImagingSite site;
@@ -43,13 +45,14 @@ EarthImagingScenario parse_earth_imaging_scenario(const config::Document& doc) {
     site.target_altitude_m = e.number("target_altitude_m", -1.0e4, 1.0e5);
     site.semi_major_axis_m = e.positive("semi_major_axis_km") * 1e3;
     e.finish();
+    all_sites.push_back(site);
     if (name == chosen) {
       s.site = site;
       found = true;
     }
   }
   sites.finish();
-  if (!found) root.fail("site", "'" + chosen + "' is not one of the keys of sites");
+  if (!found) root.fail("site", config::quote(chosen) + " is not one of the keys of sites");
 
   const config::Section orbit = root.section("orbit");
   s.eccentricity = orbit.number("eccentricity", 0.0, 0.99);
@@ -58,8 +61,20 @@ EarthImagingScenario parse_earth_imaging_scenario(const config::Document& doc) {
   s.arg_periapsis_rad = orbit.number("arg_periapsis_deg", -360.0, 360.0) * deg;
   s.true_anomaly_rad = orbit.number("true_anomaly_deg", -360.0, 360.0) * deg;
   orbit.finish();
-  if (s.site.semi_major_axis_m * (1.0 - s.eccentricity) <= 0.0)
-    sites.fail(s.site.name, "orbit periapsis is not positive");
+  // Every site's orbit (any can be chosen with --set site=) must clear its body: a periapsis
+  // a(1 - e) at or below the equatorial radius passes through the body.
+  for (const EarthImagingSite& site : all_sites) {
+    const CentralBody body = central_body_by_name(site.central_body);
+    const double periapsis_m = site.semi_major_axis_m * (1.0 - s.eccentricity);
+    if (periapsis_m <= body.equatorial_radius_m) {
+      const std::string who = site.central_body == "earth" ? "the Earth" : "the Moon";
+      sites.fail(
+          site.name + ".semi_major_axis_km",
+          "periapsis " + quantity(periapsis_m / 1e3) + " km (a(1 - e) with orbit.eccentricity " +
+              quantity(s.eccentricity) + ") is not above " + who + "'s radius " +
+              quantity(body.equatorial_radius_m / 1e3) + " km: the orbit passes through " + who);
+    }
+  }
 
   const config::Section ep = root.section("episode");
   s.decision_step_s = ep.number("decision_step_s", 1.0, 86400.0);

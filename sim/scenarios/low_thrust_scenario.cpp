@@ -1,10 +1,13 @@
 #include "sim/scenarios/low_thrust_scenario.hpp"
 
+#include <Eigen/Geometry>
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 #include "sim/scenarios/scenario_document.hpp"
+#include "sim/sun.hpp"
 
 namespace corvus::sim {
 namespace {
@@ -63,8 +66,33 @@ LowThrustScenario parse_low_thrust_scenario(const config::Document& doc) {
                                std::pair{"mars_position_km", s.mars_position},
                                std::pair{"mars_velocity_km_s", s.mars_velocity}})
     if (!v.allFinite()) t.fail(key, "must be finite");
-  if (s.earth_position.norm() == 0.0) t.fail("earth_position_km", "must not be the Sun's centre");
-  if (s.mars_position.norm() == 0.0) t.fail("mars_position_km", "must not be the Sun's centre");
+  // The start and the target are planets: each state must lie outside the Sun and on a closed
+  // heliocentric orbit (specific energy v^2/2 - mu/r < 0) whose perihelion clears the Sun.
+  const double sun_radius_km = sun_radius_m / 1e3;
+  for (const auto& [planet, position_key, velocity_key] :
+       {std::tuple{"the Earth", "earth_position_km", "earth_velocity_km_s"},
+        std::tuple{"Mars", "mars_position_km", "mars_velocity_km_s"}}) {
+    const Eigen::Vector3d r = vector3(t, position_key);
+    const Eigen::Vector3d v = vector3(t, velocity_key);
+    if (r.norm() <= sun_radius_km)
+      t.fail(position_key, "|r| = " + quantity(r.norm()) + " km is not above the Sun's radius " +
+                               quantity(sun_radius_km) + " km: " + planet + " would be inside it");
+    const double escape_km_s = std::sqrt(2.0 * mu_km3_s2 / r.norm());
+    if (v.norm() >= escape_km_s)
+      t.fail(velocity_key, "speed " + quantity(v.norm()) +
+                               " km/s is not below the Sun's escape speed " +
+                               quantity(escape_km_s) + " km/s at |r| = " + quantity(r.norm()) +
+                               " km: the orbit of " + planet + " would be open (e >= 1)");
+    // Perihelion q = h^2 / (mu (1 + e)) from the angular momentum h and the eccentricity vector.
+    const Eigen::Vector3d h = r.cross(v);
+    const Eigen::Vector3d e = v.cross(h) / mu_km3_s2 - r.normalized();
+    const double perihelion_km = h.squaredNorm() / (mu_km3_s2 * (1.0 + e.norm()));
+    if (perihelion_km <= sun_radius_km)
+      t.fail(velocity_key, "the orbit through this state has its perihelion at " +
+                               quantity(perihelion_km) + " km, not above the Sun's radius " +
+                               quantity(sun_radius_km) + " km: " + planet +
+                               " would fall into the Sun");
+  }
   t.finish();
 
   const config::Section u = root.section("uncertainty");

@@ -1,6 +1,9 @@
 #include "sim/scenarios/scenario_document.hpp"
 
+#include <cmath>
+#include <iomanip>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 
 #include "sim/time.hpp"
@@ -37,6 +40,17 @@ std::string scenario_header_epoch(const config::Section& root, std::string_view 
     root.fail("epoch_utc", e.what());
   }
   return epoch;
+}
+
+std::string quantity(double value) {
+  std::ostringstream out;
+  out << std::setprecision(7) << value;
+  // The default format takes an exponent from 1e7 on: below 1e9 the digits are written out.
+  if (std::abs(value) >= 1e7 && std::abs(value) < 1e9) {
+    out.str("");
+    out << std::fixed << std::setprecision(0) << value;
+  }
+  return out.str();
 }
 
 Eigen::Vector3d vector3(const config::Section& s, std::string_view key) {

@@ -24,6 +24,10 @@ config::Document load_scenario_document(std::string_view name, const std::string
 /// parses as a UTC date.
 std::string scenario_header_epoch(const config::Section& root, std::string_view name);
 
+/// A physical value for a refusal: 7 significant digits, no exponent from 1e-4 to 1e9 ("6000",
+/// "6378.137", "0.004652", "696000000").
+std::string quantity(double value);
+
 /// A 3-vector key; a direction is refused when it has no length, and returned normalised.
 Eigen::Vector3d vector3(const config::Section& s, std::string_view key);
 Eigen::Vector3d unit_vector3(const config::Section& s, std::string_view key);

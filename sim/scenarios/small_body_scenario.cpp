@@ -17,6 +17,10 @@ namespace corvus::sim {
 namespace {
 
 constexpr double deg = std::numbers::pi / 180.0;
+// The Newtonian constant of gravitation (CODATA 2018), for the asteroid's bulk density.
+constexpr double gravitational_constant = 6.67430e-11;
+// Osmium, the densest element (22.59 g/cm³, CRC Handbook): no body of matter is denser in bulk.
+constexpr double max_bulk_density_kg_m3 = 22590.0;
 
 // True when `big` is a whole multiple (≥ 1) of `small`: the sim runs nested integer loops.
 bool whole_multiple(double big, double small) {
@@ -34,14 +38,15 @@ std::vector<int> grid_indices(const config::Section& s, std::string_view key, do
     double angle = 0.0;
     const auto [end, ec] = std::from_chars(item.data(), item.data() + item.size(), angle);
     if (ec != std::errc{} || end != item.data() + item.size() || !std::isfinite(angle))
-      s.fail(key, "'" + item + "' is not a number");
+      s.fail(key, config::quote(item) + " is not a number");
     const double index = (angle - first_deg) / step_deg;
     const long rounded = std::lround(index);
     if (std::abs(index - static_cast<double>(rounded)) > 1e-9 || rounded < 0 || rounded > 5)
-      s.fail(key, "'" + item + "' is not a waypoint grid angle (" + std::to_string(first_deg) +
-                      " + k * " + std::to_string(step_deg) + " deg, k = 0..5)");
+      s.fail(key, config::quote(item) + " is not a waypoint grid angle (" +
+                      std::to_string(first_deg) + " + k * " + std::to_string(step_deg) +
+                      " deg, k = 0..5)");
     for (const int existing : indices)
-      if (existing == rounded) s.fail(key, "'" + item + "' is listed twice");
+      if (existing == rounded) s.fail(key, config::quote(item) + " is listed twice");
     indices.push_back(static_cast<int>(rounded));
   }
   return indices;
@@ -89,6 +94,23 @@ SmallBodyScenario parse_small_body_scenario(const config::Document& doc) {
   s.asteroid_body.rotation_period_s = ast.positive("rotation_period_h") * 3600.0;
   s.asteroid_body.rotation_angle_at_epoch_rad =
       ast.number("rotation_angle_at_epoch_deg", -360.0, 360.0) * deg;
+  {
+    const double perihelion_m =
+        s.asteroid_orbit.semi_major_axis_m * (1.0 - s.asteroid_orbit.eccentricity);
+    if (perihelion_m <= sun_radius_m)
+      ast.fail("semi_major_axis_au", "perihelion " + quantity(perihelion_m / astronomical_unit_m) +
+                                         " AU (a(1 - e)) is not above the Sun's radius " +
+                                         quantity(sun_radius_m / astronomical_unit_m) +
+                                         " AU: the orbit passes through the Sun");
+    const double r = s.asteroid_body.radius_m;
+    const double density = s.dynamics.asteroid_mu_m3_s2 / gravitational_constant /
+                           (4.0 / 3.0 * std::numbers::pi * r * r * r);
+    if (density > max_bulk_density_kg_m3)
+      ast.fail("gravitational_parameter_m3_s2",
+               "bulk density " + quantity(density) + " kg/m^3 (mu / G in a sphere of radius_m " +
+                   quantity(r) + " m) is above osmium's " + quantity(max_bulk_density_kg_m3) +
+                   " kg/m^3, the densest element");
+  }
   ast.finish();
 
   // Environment, Sec. II.C.
@@ -162,7 +184,9 @@ SmallBodyScenario parse_small_body_scenario(const config::Document& doc) {
   const config::Section wp = root.section("waypoints");
   s.waypoint_radius_m = wp.positive("radius_m");
   if (s.waypoint_radius_m <= s.asteroid_body.radius_m)
-    wp.fail("radius_m", "must be outside the asteroid (asteroid.radius_m)");
+    wp.fail("radius_m", "must be outside the asteroid: " + quantity(s.waypoint_radius_m) +
+                            " m is not above asteroid.radius_m " +
+                            quantity(s.asteroid_body.radius_m) + " m");
   s.waypoint_change_interval_s = wp.number("change_interval_s", 0.0, 1e7);
   wp.finish();
 
@@ -209,9 +233,10 @@ SmallBodyScenario parse_small_body_scenario(const config::Document& doc) {
     if (names.empty()) dsn.fail("stations", "must list at least one station");
     for (const std::string& name : names) {
       const auto id = small_body::dsn_station_by_name(name);
-      if (!id) dsn.fail("stations", "'" + name + "' is not one of: canberra, goldstone, madrid");
+      if (!id)
+        dsn.fail("stations", config::quote(name) + " is not one of: canberra, goldstone, madrid");
       if (s.dsn_schedule.stations & small_body::station_bit(*id))
-        dsn.fail("stations", "'" + name + "' is listed twice");
+        dsn.fail("stations", config::quote(name) + " is listed twice");
       s.dsn_schedule.stations |= small_body::station_bit(*id);
     }
   }
@@ -249,6 +274,15 @@ SmallBodyScenario parse_small_body_scenario(const config::Document& doc) {
   s.init_polar_indices = grid_indices(rnd, "initial_polar_deg", 15.0, 30.0);
   s.init_azimuth_indices = grid_indices(rnd, "initial_azimuth_deg", 30.0, 60.0);
   s.init_position_offset_m = rnd.number("position_offset_m", 0.0, 1e3);
+  // A start is its waypoint plus up to the offset on each axis: up to √3 times it away.
+  if (s.waypoint_radius_m - std::sqrt(3.0) * s.init_position_offset_m <= s.asteroid_body.radius_m)
+    rnd.fail("position_offset_m", "a start up to " +
+                                      quantity(std::sqrt(3.0) * s.init_position_offset_m) +
+                                      " m (sqrt(3) x the offset) from its waypoint (waypoints."
+                                      "radius_m " +
+                                      quantity(s.waypoint_radius_m) +
+                                      " m) can be inside the asteroid (asteroid.radius_m " +
+                                      quantity(s.asteroid_body.radius_m) + " m)");
   s.init_velocity_offset_m_s = rnd.number("velocity_offset_m_s", 0.0, 10.0);
   s.init_charge_fraction_min = rnd.number("charge_fraction_min", 0.0, 1.0);
   s.init_charge_fraction_max = rnd.number("charge_fraction_max", 0.0, 1.0);

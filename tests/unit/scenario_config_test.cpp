@@ -7,9 +7,12 @@
 #include <numbers>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "sim/config/yaml_config.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
+#include "sim/scenarios/low_thrust_scenario.hpp"
+#include "sim/scenarios/small_body_scenario.hpp"
 
 namespace corvus {
 namespace {
@@ -175,10 +178,283 @@ TEST(YamlDocument, AKeyGivenTwiceIsRefusedNamingBothLines) {
     }
     return std::string("accepted");
   };
-  EXPECT_EQ(refusal("a: 1\nb: 2\na: 3\n"), "f.yaml: a: duplicate key 'a' (line 3; first on line 1)");
+  EXPECT_EQ(refusal("a: 1\nb: 2\na: 3\n"),
+            "f.yaml: a: duplicate key 'a' (line 3; first on line 1)");
   EXPECT_EQ(refusal("a:\n  x: 1\n  y: 2\n  x: 5\n"),
             "f.yaml: a.x: duplicate key 'x' (line 4; first on line 2)");
   EXPECT_EQ(refusal("nodes:\n  - {k: 1, k: 2}\n"),
             "f.yaml: nodes.0.k: duplicate key 'k' (line 2; first on line 2)");
   EXPECT_EQ(refusal("a: 1\nb: {a: 2}\n"), "accepted");  // the same name in another mapping
+}
+
+// Huge or hostile YAML (issue 18): every text corvus reads goes through config::parse_yaml, which
+// refuses it with one line naming the source before yaml-cpp builds (or a walk expands) a tree.
+namespace {
+
+std::string parse_refusal(const std::string& text, const std::string& source = "f.yaml") {
+  try {
+    corvus::config::Document::parse(text, source);
+  } catch (const corvus::config::ConfigError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+// Nine levels of nine aliases: 9^9 = 387,420,489 leaves when expanded (477 bytes).
+std::string alias_bomb() {
+  std::string text = "a0: &a0 [x, x, x, x, x, x, x, x, x]\n";
+  for (int i = 1; i <= 9; ++i) {
+    const std::string prev = "*a" + std::to_string(i - 1);
+    text += "a" + std::to_string(i) + ": &a" + std::to_string(i) + " [";
+    for (int j = 0; j < 9; ++j) text += (j ? ", " : "") + prev;
+    text += "]\n";
+  }
+  return text;
+}
+
+const std::string kAliasRefused =
+    ": a YAML alias (*name): corvus files take no anchors or aliases (an alias shares its node, "
+    "so it would expand on every walk and a --set of one key would change the other)";
+
+}  // namespace
+
+TEST(YamlDocument, AnAliasBombIsRefusedAtItsFirstAlias) {
+  EXPECT_EQ(parse_refusal(alias_bomb(), "bomb.yaml"), "bomb.yaml: line 2" + kAliasRefused);
+  // One alias is enough: it would share the node between the two keys.
+  EXPECT_EQ(parse_refusal("a: &x {k: 1}\nb: *x\n"), "f.yaml: line 2" + kAliasRefused);
+  // In a --set value too (the scenario loader's overrides).
+  try {
+    corvus::sim::load_earth_imaging_scenario("", {"spacecraft.hub_dimensions_m=[&a 1, *a, 1]"});
+    FAIL() << "accepted";
+  } catch (const corvus::config::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "--set spacecraft.hub_dimensions_m=[&a 1, *a, 1]: line 1" + kAliasRefused);
+  }
+  // An anchor alone shares nothing and is read as its value.
+  EXPECT_EQ(parse_refusal("a: &x 1\n"), "accepted");
+}
+
+TEST(YamlDocument, TheNodeBudgetIsCountedBeforeATreeIsBuilt) {
+  using corvus::config::kMaxYamlNodes;
+  ASSERT_EQ(kMaxYamlNodes, 100000u);
+  // The root mapping, the key, the list and its numbers: exactly the budget, then one more.
+  const auto list_of = [](std::size_t numbers) {
+    std::string text = "a:\n";
+    for (std::size_t i = 0; i < numbers; ++i) text += "- 0\n";
+    return text;
+  };
+  EXPECT_EQ(parse_refusal(list_of(kMaxYamlNodes - 3)), "accepted");
+  EXPECT_EQ(parse_refusal(list_of(kMaxYamlNodes - 2)),
+            "f.yaml: YAML has more than 100000 nodes (the limit of a corvus file)");
+  // The characters of flow collections are counted on the raw text, comments included: yaml-cpp
+  // queues a flow collection's tokens before the node count sees them.
+  EXPECT_EQ(parse_refusal("# " + std::string(299999, ',') + "\na: 1\n"), "accepted");
+  EXPECT_EQ(parse_refusal("# " + std::string(300000, ',') + "\na: 1\n"),
+            "f.yaml: YAML has more than 300000 of the characters [ ] { } , : (the limit of a "
+            "corvus file)");
+}
+
+TEST(YamlDocument, DeepNestingIsRefusedNamingTheLine) {
+  // The root mapping is level 1: 63 lists inside it reach the limit of 64.
+  EXPECT_EQ(parse_refusal("a: " + std::string(63, '[') + std::string(63, ']') + "\n"), "accepted");
+  EXPECT_EQ(parse_refusal("a: " + std::string(64, '[') + std::string(64, ']') + "\n"),
+            "f.yaml: line 1: YAML nested deeper than 64 levels");
+  EXPECT_EQ(parse_refusal("x: 1\na: " + std::string(100000, '[') + std::string(100000, ']')),
+            "f.yaml: line 2: YAML nested deeper than 64 levels");
+  std::string block;  // block mappings, one level per line
+  for (int i = 0; i < 70; ++i) block += std::string(static_cast<std::size_t>(i), ' ') + "k:\n";
+  EXPECT_EQ(parse_refusal(block), "f.yaml: line 65: YAML nested deeper than 64 levels");
+}
+
+TEST(YamlDocument, AFileOverTheSizeLimitIsRefusedBeforeItIsRead) {
+  ASSERT_EQ(corvus::config::kMaxYamlBytes, 16u * 1024u * 1024u);
+  const std::filesystem::path file =
+      std::filesystem::temp_directory_path() / "corvus_scenario_config_test_huge.yaml";
+  {
+    std::ofstream out(file);  // sparse: no block is written
+  }
+  std::filesystem::resize_file(file, corvus::config::kMaxYamlBytes + 1);
+  std::string error;
+  try {
+    corvus::sim::load_earth_imaging_scenario(file.string(), {});
+  } catch (const corvus::config::ConfigError& e) {
+    error = e.what();
+  }
+  std::filesystem::remove(file);
+  EXPECT_EQ(error, file.string() +
+                       ": the file is 16777217 bytes; YAML files are limited to 16777216 bytes "
+                       "(16 MiB)");
+  // A device with no size is read up to the limit only.
+  try {
+    corvus::config::Document::load_file("/dev/zero");
+    FAIL() << "accepted";
+  } catch (const corvus::config::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "/dev/zero: more than 16777216 bytes; YAML files are limited to 16777216 bytes "
+              "(16 MiB)");
+  }
+}
+
+TEST(YamlDocument, EchoedTextIsCutAt80Characters) {
+  using corvus::config::excerpt;
+  EXPECT_EQ(excerpt("mass_kg"), "mass_kg");
+  EXPECT_EQ(excerpt(std::string(80, 'k')), std::string(80, 'k'));
+  EXPECT_EQ(excerpt(std::string(81, 'k')), std::string(80, 'k') + "\u2026 (81 characters)");
+  EXPECT_EQ(excerpt("a\nb\tc\\d\x01"), "a\\nb\\tc\\\\d\\x01");  // one line, unambiguous
+  // UTF-8: characters, not bytes, and never half of one.
+  std::string accents;
+  for (int i = 0; i < 100; ++i) accents += "\u00e9";
+  std::string first80;
+  for (int i = 0; i < 80; ++i) first80 += "\u00e9";
+  EXPECT_EQ(excerpt(accents), first80 + "\u2026 (100 characters)");
+
+  // A 100,000-character key of a scenario file: the unknown-key refusal shows 80 of them.
+  std::string text(*corvus::embedded::scenario_text("earth_imaging.yaml"));
+  const std::string key(100000, 'k');
+  text += "? " + key + "\n: 1\n";  // an explicit key: an implicit one is at most 1024 characters
+  std::string error;
+  try {
+    corvus::sim::parse_earth_imaging_scenario(corvus::config::Document::parse(text, "bad.yaml"));
+  } catch (const corvus::config::ConfigError& e) {
+    error = e.what();
+  }
+  EXPECT_EQ(error, "bad.yaml: " + std::string(80, 'k') + "\u2026 (100000 characters): unknown key");
+  EXPECT_LT(error.size(), 200u);
+  // The same key given twice, and a 100,000-character value where a choice is expected.
+  const std::string twice = parse_refusal("? " + key + "\n: 1\n? " + key + "\n: 2\n");
+  EXPECT_EQ(twice, "f.yaml: " + std::string(80, 'k') +
+                       "\u2026 (100000 characters): duplicate key '" + std::string(80, 'k') +
+                       "\u2026 (100000 characters)' (line 3; first on line 1)");
+  try {
+    corvus::sim::load_earth_imaging_scenario("", {"randomization.attitude=" + key});
+    FAIL() << "accepted";
+  } catch (const corvus::config::ConfigError& e) {
+    const std::string m = e.what();
+    EXPECT_LT(m.size(), 400u) << m.size();
+    EXPECT_NE(m.find("randomization.attitude: '" + std::string(80, 'k') +
+                     "\u2026 (100000 characters)' is not one of: uniform, identity"),
+              std::string::npos)
+        << m.substr(0, 300);
+  }
+}
+
+// Physically impossible scenarios (issue 18): refused at load, naming the key and saying why.
+namespace {
+
+template <typename Load>
+std::string refusal_of(Load load, const std::vector<std::string>& overrides) {
+  try {
+    load("", overrides);
+  } catch (const corvus::config::ConfigError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+}  // namespace
+
+TEST(PhysicalScenario, EarthImagingOrbitsMustClearTheirBody) {
+  const auto refused = [](const std::vector<std::string>& o) {
+    return refusal_of(corvus::sim::load_earth_imaging_scenario, o);
+  };
+  // a(1 - e) = 6000 km x (1 - 1e-5) = 5999.94 km, below WGS-84's 6378.137 km.
+  EXPECT_EQ(refused({"sites.boulder.semi_major_axis_km=6000"}),
+            "--set sites.boulder.semi_major_axis_km=6000: sites.boulder.semi_major_axis_km: "
+            "periapsis 5999.94 km (a(1 - e) with orbit.eccentricity 1e-05) is not above the "
+            "Earth's radius 6378.137 km: the orbit passes through the Earth");
+  // A site not flown is checked too: 1700 km x (1 - 1e-5) = 1699.983 km < 1737.4 km.
+  EXPECT_EQ(refused({"sites.lunar.semi_major_axis_km=1700"}),
+            "--set sites.lunar.semi_major_axis_km=1700: sites.lunar.semi_major_axis_km: "
+            "periapsis 1699.983 km (a(1 - e) with orbit.eccentricity 1e-05) is not above the "
+            "Moon's radius 1737.4 km: the orbit passes through the Moon");
+  // The eccentricity lowers every site's periapsis: 13878 km x 0.4 = 5551.2 km.
+  EXPECT_EQ(refused({"orbit.eccentricity=0.6"}),
+            "earth_imaging.yaml: sites.boulder.semi_major_axis_km: periapsis 5551.2 km (a(1 - e) "
+            "with orbit.eccentricity 0.6) is not above the Earth's radius 6378.137 km: the orbit "
+            "passes through the Earth");
+  // Refused before (kept): open orbits, non-positive masses and capacities, latitudes beyond 90.
+  EXPECT_EQ(refused({"orbit.eccentricity=1"}),
+            "--set orbit.eccentricity=1: orbit.eccentricity: value 1 is outside [0, 0.99]");
+  EXPECT_EQ(refused({"spacecraft.mass_kg=0"}),
+            "--set spacecraft.mass_kg=0: spacecraft.mass_kg: value 0 must be positive");
+  EXPECT_EQ(refused({"spacecraft.battery_capacity_wh=-5"}),
+            "--set spacecraft.battery_capacity_wh=-5: spacecraft.battery_capacity_wh: value -5 "
+            "must be positive");
+  EXPECT_EQ(refused({"reaction_wheels.spin_inertia_kg_m2=0"}),
+            "--set reaction_wheels.spin_inertia_kg_m2=0: reaction_wheels.spin_inertia_kg_m2: "
+            "value 0 must be positive");
+  EXPECT_EQ(refused({"spacecraft.nominal_power_w=-1"}),
+            "--set spacecraft.nominal_power_w=-1: spacecraft.nominal_power_w: value -1 is outside "
+            "[0, 10000]");
+  EXPECT_EQ(refused({"sites.boulder.target_latitude_deg=91"}),
+            "--set sites.boulder.target_latitude_deg=91: sites.boulder.target_latitude_deg: value "
+            "91 is outside [-90, 90]");
+  EXPECT_EQ(
+      refused({"randomization.charge_fraction_min=0.9", "randomization.charge_fraction_max=0.5"}),
+      "--set randomization.charge_fraction_min=0.9: randomization.charge_fraction_min: "
+      "exceeds charge_fraction_max");
+  EXPECT_EQ(refused({"randomization.charge_fraction_max=1.2"}),
+            "--set randomization.charge_fraction_max=1.2: randomization.charge_fraction_max: value "
+            "1.2 is outside [0, 1]");
+}
+
+TEST(PhysicalScenario, SmallBodyAsteroidAndStartsMustBePossible) {
+  const auto refused = [](const std::vector<std::string>& o) {
+    return refusal_of(corvus::sim::load_small_body_scenario, o);
+  };
+  // 0.004 AU x (1 - 0.016975) = 0.0039321 AU; the Sun's 696,000 km = 0.004652473 AU.
+  EXPECT_EQ(refused({"asteroid.semi_major_axis_au=0.004"}),
+            "--set asteroid.semi_major_axis_au=0.004: asteroid.semi_major_axis_au: perihelion "
+            "0.0039321 AU (a(1 - e)) is not above the Sun's radius 0.004652473 AU: the orbit "
+            "passes through the Sun");
+  // 5000 m^3/s^2 / 6.6743e-11 / (4/3 pi 250^3 m^3) = 1,144,605 kg/m^3 (Bennu's 4.892: 1,118).
+  EXPECT_EQ(refused({"asteroid.gravitational_parameter_m3_s2=5000"}),
+            "--set asteroid.gravitational_parameter_m3_s2=5000: "
+            "asteroid.gravitational_parameter_m3_s2: bulk density 1144605 kg/m^3 (mu / G in a "
+            "sphere of radius_m 250 m) is above osmium's 22590 kg/m^3, the densest element");
+  EXPECT_EQ(refused({"asteroid.gravitational_parameter_m3_s2=98"}), "accepted");  // 22,434 kg/m^3
+  EXPECT_EQ(refused({"waypoints.radius_m=200"}),
+            "--set waypoints.radius_m=200: waypoints.radius_m: must be outside the asteroid: 200 m "
+            "is not above asteroid.radius_m 250 m");
+  // sqrt(3) x 300 m = 519.6152 m: 750 m - 519.6 m = 230.4 m, inside the 250-m asteroid.
+  EXPECT_EQ(refused({"randomization.position_offset_m=300"}),
+            "--set randomization.position_offset_m=300: randomization.position_offset_m: a start "
+            "up to 519.6152 m (sqrt(3) x the offset) from its waypoint (waypoints.radius_m 750 m) "
+            "can be inside the asteroid (asteroid.radius_m 250 m)");
+  EXPECT_EQ(refused({"randomization.position_offset_m=288"}),
+            "accepted");  // 498.8 m: 251.2 m from the centre
+  // Refused before (kept): open asteroid orbits, non-positive mass and capacities.
+  EXPECT_EQ(refused({"asteroid.eccentricity=1.2"}),
+            "--set asteroid.eccentricity=1.2: asteroid.eccentricity: value 1.2 is outside [0, "
+            "0.99]");
+  EXPECT_EQ(refused({"power.battery_capacity_wh=0"}),
+            "--set power.battery_capacity_wh=0: power.battery_capacity_wh: value 0 must be "
+            "positive");
+  EXPECT_EQ(refused({"data.buffer_capacity_gb=-1"}),
+            "--set data.buffer_capacity_gb=-1: data.buffer_capacity_gb: value -1 is outside "
+            "[1e-06, 1e+06]");
+  EXPECT_EQ(refused({"spacecraft.dimensions_m=[1, 0, 1]"}),
+            "--set spacecraft.dimensions_m=[1, 0, 1]: spacecraft.dimensions_m: every dimension "
+            "must be positive");
+}
+
+TEST(PhysicalScenario, LowThrustPlanetsMustBeOnClosedOrbitsOutsideTheSun) {
+  const auto refused = [](const std::vector<std::string>& o) {
+    return refusal_of(corvus::sim::load_low_thrust_scenario, o);
+  };
+  EXPECT_EQ(refused({"transfer.earth_position_km=[1000, 0, 0]"}),
+            "--set transfer.earth_position_km=[1000, 0, 0]: transfer.earth_position_km: |r| = "
+            "1000 km is not above the Sun's radius 696000 km: the Earth would be inside it");
+  // |r_earth| = 149,868,118 km; sqrt(2 x 132712440018 / |r|) = 42.08392 km/s.
+  EXPECT_EQ(refused({"transfer.earth_velocity_km_s=[0, 0, 50]"}),
+            "--set transfer.earth_velocity_km_s=[0, 0, 50]: transfer.earth_velocity_km_s: speed 50 "
+            "km/s is not below the Sun's escape speed 42.08392 km/s at |r| = 149868118 km: the "
+            "orbit of the Earth would be open (e >= 1)");
+  // At rest, Mars falls straight in: the perihelion of a radial orbit is the Sun's centre.
+  EXPECT_EQ(refused({"transfer.mars_velocity_km_s=[0, 0, 0]"}),
+            "--set transfer.mars_velocity_km_s=[0, 0, 0]: transfer.mars_velocity_km_s: the orbit "
+            "through this state has its perihelion at 0 km, not above the Sun's radius 696000 "
+            "km: Mars would fall into the Sun");
+  EXPECT_EQ(refused({"transfer.initial_mass_kg=0"}),
+            "--set transfer.initial_mass_kg=0: transfer.initial_mass_kg: value 0 must be positive");
 }
