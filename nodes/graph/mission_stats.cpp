@@ -28,6 +28,7 @@ MissionGraphStats::MissionGraphStats(double paced_rate, int steps, std::size_t c
   clock_lateness_s_.reserve(clock_events);
   safe_mode_.reserve(16);
   missing_.reserve(16);
+  watchdog_.reserve(16);
 }
 
 void MissionGraphStats::add_step(Intervals& runs, std::int64_t k) {
@@ -77,6 +78,8 @@ std::string MissionGraphStats::json() const {
   };
   j["safe_mode_intervals"] = runs(safe_mode_);
   j["missing_config_intervals"] = runs(missing_);
+  j["watchdog_steps"] = watchdog_steps_;
+  j["watchdog_intervals"] = runs(watchdog_);
   j["step_latency_ms"] = ms(percentiles(latency_s_));
   if (rate_ > 0.0) j["clock_lateness_ms"] = ms(percentiles(clock_lateness_s_));
   return j.dump();

@@ -29,6 +29,12 @@ class MissionGraphStats {
   void config_received(std::int64_t k, double latency_s, bool safe_mode);
   /// Step k was flown without its /fsw/config (the sim held the last configuration).
   void config_missing(std::int64_t k);
+  /// Step k was flown on the scenario's safe configuration by the sim's watchdog (after
+  /// `watchdog_missed_configs` configurations missed in a row).
+  void watchdog_step(std::int64_t k) {
+    add_step(watchdog_, k);
+    ++watchdog_steps_;
+  }
   /// A /fsw/config arrived for a step already flown.
   void config_late() { ++configs_late_; }
   /// A /sim/clock sample went out `lateness_s` after its wall-clock schedule (paced mode).
@@ -46,6 +52,8 @@ class MissionGraphStats {
   const Intervals& safe_mode_intervals() const { return safe_mode_; }
   /// Runs of consecutive steps flown without their configuration (the last one held).
   const Intervals& missing_config_intervals() const { return missing_; }
+  /// Runs of consecutive steps the watchdog flew on the safe configuration.
+  const Intervals& watchdog_intervals() const { return watchdog_; }
 
   /// The summary's "graph" object, as JSON text.
   std::string json() const;
@@ -59,10 +67,12 @@ class MissionGraphStats {
   int configs_missing_ = 0;
   int configs_late_ = 0;
   int safe_mode_steps_ = 0;
+  int watchdog_steps_ = 0;
   std::vector<double> latency_s_;
   std::vector<double> clock_lateness_s_;
   Intervals safe_mode_;
   Intervals missing_;
+  Intervals watchdog_;
 };
 
 /// `summary_json` (the JSON of `corvus eval`) with `stats` added as its top-level "graph" object.

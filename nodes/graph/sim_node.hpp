@@ -75,6 +75,7 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
   const double clock_hz = paced ? p.number("clock_hz") : 0.0;
   const std::uint64_t seed = p.unsigned_integer("seed");
   const double config_deadline_s = p.number("config_deadline_s");
+  const std::uint64_t watchdog_missed = p.unsigned_integer("watchdog_missed_configs");
   const auto config_deadline = seconds(config_deadline_s);
   const std::string summary = p.has("summary") ? p.text("summary") : std::string();
 
@@ -166,6 +167,8 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
   Config config_msg;
   Config scratch;
   int missed = 0;
+  std::uint64_t missed_in_a_row = 0;  // the watchdog's count
+  bool holding = false;               // the last step flew without its configuration
   bool in_safe_mode = false;
   // Paced: clock_hz ticks a wall second over the horizon, plus the boundaries and slack.
   MissionGraphStats stats(
@@ -197,6 +200,15 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
   };
   const auto received = [&](std::int64_t k, steady_clock::time_point published) {
     stats.config_received(k, seconds_since(published), config_msg.safe_mode());
+    if (holding) {
+      log.info("/fsw/config is back at step " + std::to_string(k) +
+               (watchdog_missed > 0 && missed_in_a_row >= watchdog_missed
+                    ? ": the watchdog's safe configuration ends"
+                    : ""));
+      heartbeat.set_state(msg::NODE_RUNNING);
+      holding = false;
+    }
+    missed_in_a_row = 0;
     if (config_msg.safe_mode() != in_safe_mode) {
       in_safe_mode = config_msg.safe_mode();
       log.info(std::string(in_safe_mode ? "the executive is in its safe mode"
@@ -209,10 +221,24 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
     await_observed(k, std::chrono::nanoseconds(0));
     drain_latched_all();
     ++missed;
+    ++missed_in_a_row;
+    holding = true;
     stats.config_missing(k);
-    heartbeat.set_state(msg::NODE_SAFE_MODE, "no /fsw/config: holding the last configuration");
-    log.error("no /fsw/config for step " + std::to_string(k) + " " + why +
-              "; holding the last configuration");
+    // The hardware watchdog: the N-th configuration missed in a row trips it, and that step and
+    // every one until a configuration arrives fly the scenario's declared safe configuration.
+    const bool watchdog = watchdog_missed > 0 && missed_in_a_row >= watchdog_missed;
+    if (watchdog && missed_in_a_row == watchdog_missed) {
+      m.hold_safe_configuration();
+      heartbeat.set_state(msg::NODE_SAFE_MODE, "watchdog: flying the safe configuration");
+      log.error("watchdog: no /fsw/config for " + std::to_string(missed_in_a_row) +
+                " steps in a row; flying the safe configuration (" +
+                std::string(M::safe_configuration_name) + ") from step " + std::to_string(k));
+    } else if (!watchdog) {
+      heartbeat.set_state(msg::NODE_SAFE_MODE, "no /fsw/config: holding the last configuration");
+      log.error("no /fsw/config for step " + std::to_string(k) + " " + why +
+                "; holding the last configuration");
+    }
+    if (watchdog) stats.watchdog_step(k);
     m.fly(nullptr);
   };
   const auto shutdown_at = [&](std::int64_t k) {

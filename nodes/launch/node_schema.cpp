@@ -70,6 +70,12 @@ std::vector<NodeKind> build_table() {
            .default_value = "5",
            .max = 86400,
            .help = "wall seconds to wait for /fsw/config of a step (lockstep)"},
+          {.name = "watchdog_missed_configs",
+           .type = T::kUnsigned,
+           .default_value = "3",
+           .max = 1000000,
+           .help = "the hardware watchdog: after this many /fsw/config missed in a row the sim "
+                   "flies the scenario's safe configuration until one arrives (0: no watchdog)"},
           {.name = "summary",
            .type = T::kOutputFile,
            .help = "mission summary JSON written at the end (set by --summary)"},
@@ -203,7 +209,8 @@ ParameterSet::Value read_value(const Section& s, const ParamSpec& p,
     case ParamType::kChoice:
       return s.choice(key, std::vector<std::string>(p.choices.begin(), p.choices.end()));
     case ParamType::kUnsigned:
-      return static_cast<std::uint64_t>(s.integer(key, 0, LLONG_MAX));
+      return static_cast<std::uint64_t>(
+          s.integer(key, 0, p.max > 0.0 ? static_cast<long long>(p.max) : LLONG_MAX));
     case ParamType::kPositive: {
       const double v = s.positive(key);
       if (p.max > 0.0 && v > p.max)

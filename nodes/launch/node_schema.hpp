@@ -43,8 +43,9 @@ struct ParamSpec {
   ParamType type = ParamType::kString;
   bool required = false;
   std::string_view default_value{};  ///< used when absent (not with `required`); "" = no default
-  /// kPositive: the largest value taken (0: no bound beyond finite), so that a conversion (seconds
-  /// to nanoseconds, a rate into a wall-clock period) cannot overflow or a deadline never come.
+  /// kPositive, kUnsigned: the largest value taken (0: no bound beyond finite, or 2^63 - 1), so
+  /// that a conversion (seconds to nanoseconds, a rate into a wall-clock period) cannot overflow
+  /// or a deadline never come.
   double max = 0.0;
   std::vector<std::string_view> choices{};
   /// When set, the parameter is allowed only if parameter `when_key` (earlier in the table) has

@@ -260,6 +260,18 @@ std::optional<std::string> SmallBodySimComponent::check_step(const msg::FswConfi
   return std::nullopt;
 }
 
+void SmallBodySimComponent::hold_safe_configuration() {
+  // The executive's safe configuration from the sim's state (the waypoint it holds, cut at the
+  // horizon); the flight software's navigation set-up stays as the last configuration had it.
+  checker_.reset(held_.waypoint, waypoint_change_time_s_);
+  SmallBodyConfiguration safe =
+      checker_.safe_configuration(world_.time_s(), held_.navigation_estimate);
+  safe.control_on_estimate = held_.control_on_estimate;
+  safe.control_dead_band = held_.control_dead_band;
+  safe.navigation_estimate = held_.navigation_estimate;
+  held_ = safe;
+}
+
 void SmallBodySimComponent::fly(const msg::FswConfig* config_in) {
   policy::SmallBodyStepInfo& info = info_;
   info = policy::SmallBodyStepInfo{};

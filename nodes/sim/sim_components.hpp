@@ -78,6 +78,10 @@ class EarthImagingSimComponent {
   /// consistent; otherwise why it is refused (the graph's sim drops it and holds the last one).
   std::optional<std::string> check_step(const msg::FswConfig& config) const;
   void fly(const msg::FswConfig* config);
+  /// The hardware watchdog tripped: the held configuration becomes the scenario's declared safe
+  /// one (the executive's safe mode: charge, the panel at the Sun) until a configuration arrives.
+  void hold_safe_configuration() { held_ = safe_config_; }
+  static constexpr std::string_view safe_configuration_name = "charge, sun pointing";
 
   std::int64_t step() const { return world_.telemetry().step; }
   double time_s() const { return static_cast<double>(world_.telemetry().time_ns) * 1e-9; }
@@ -151,6 +155,11 @@ class SmallBodySimComponent {
   /// horizon, the 8000-s rule), and the scenario's navigation set-up. nullopt: consistent.
   std::optional<std::string> check_step(const msg::FswConfig& config) const;
   void fly(const msg::FswConfig* config);
+  /// The hardware watchdog tripped: the held configuration becomes the executive's safe mode
+  /// (Sec. II.H item 1: charge, sun pointing, instruments and transmitter off, the waypoint held)
+  /// until a configuration arrives.
+  void hold_safe_configuration();
+  static constexpr std::string_view safe_configuration_name = "charge, sun pointing";
 
   std::int64_t step() const { return world_.telemetry().step; }
   double time_s() const { return world_.time_s(); }
@@ -227,6 +236,10 @@ class LowThrustSimComponent {
   /// configuration of a thruster is off: repeating an impulse would spend propellant nobody
   /// commanded).
   void fly(const msg::FswConfig* config);
+  /// The hardware watchdog tripped: the thruster is off (a coast), as it is already on a held
+  /// configuration.
+  void hold_safe_configuration() {}
+  static constexpr std::string_view safe_configuration_name = "thruster off (coast)";
 
   std::int64_t step() const { return world_.telemetry().step; }
   double time_s() const { return world_.telemetry().time * si_.time_s; }

@@ -62,6 +62,7 @@ using Clock = std::chrono::steady_clock;
 constexpr int kRespawnDomain = 210;
 constexpr int kNoRespawnDomain = 211;
 constexpr int kKilledLauncherDomain = 142;
+constexpr int kWatchdogDomain = 143;
 constexpr std::int64_t kKillStep = 20;
 // Small, so that the safe-mode stretch of the drill stays short (about 70 steps without respawn).
 constexpr double kCommandDeadlineS = 0.3;
@@ -546,6 +547,71 @@ TEST(GraphDrill, ALaunchCleansWhatAKilledLaunchLeftOnItsDomain) {
   for (const std::string& f : left) EXPECT_NE(out.find(f), std::string::npos) << f << "\n" << out;
   EXPECT_NE(out.find("OK: mission complete"), std::string::npos) << out;
   EXPECT_TRUE(port_files_of(kKilledLauncherDomain).empty());
+}
+
+// The executive killed for good: without the watchdog the sim would fly its last configuration
+// (imaging, nadir) to the end. After `watchdog_missed_configs` misses in a row it flies the
+// scenario's safe configuration (charge, sun pointing) and the summary says from when.
+TEST(GraphDrill, WithTheExecutiveDeadTheWatchdogFliesTheSafeConfigurationAndSaysWhen) {
+  constexpr std::int64_t kKillExecutiveStep = 30;
+  constexpr int kWatchdogMisses = 3;
+  TempDir dir("corvus_watchdog_");
+  const fs::path file = dir.path / "watchdog.yaml";
+  const fs::path summary = dir.path / "summary.json";
+  const fs::path log = dir.path / "launch.log";
+  char executive[200];
+  std::snprintf(executive, sizeof executive,
+                "  executive:\n    node: executive\n    parameters: {safe_mode: charge, "
+                "command_deadline_s: %g}\n    start_delay: %g\n",
+                kCommandDeadlineS, kPolicyStartDelayS);
+  write_text_file(file, std::string("launch: watchdog\n") +
+                            "parameters: {scenario: earth_imaging}\n" +
+                            "shutdown: {sigint_grace_s: 3, sigterm_grace_s: 2}\n" + "nodes:\n" +
+                            "  ground:\n    node: ground\n" + executive +
+                            "  shield:\n    node: shield\n    parameters: {enabled: true}\n" +
+                            "  policy:\n    node: policy\n    parameters: {policy: " + kPolicy +
+                            ", deterministic: true}\n" +
+                            "  nav:\n    node: nav\n    parameters: {mode: truth}\n" +
+                            "  sim:\n    node: sim\n    parameters: {seed: 1000000, mode: "
+                            "lockstep, config_deadline_s: 0.1, watchdog_missed_configs: " +
+                            std::to_string(kWatchdogMisses) + "}\n    on_exit: shutdown\n");
+  ctest::NodeKiller killer("corvus-executiv", kKillExecutiveStep);  // comm: 15 characters
+  std::string output;
+  int exit_code = -1;
+  {
+    MissionObserver observer(kWatchdogDomain,
+                             [&killer](std::int64_t step) { killer.on_clock(step); });
+    ctest::ChildProcess launch = ctest::start_launch(file, summary, log, kWatchdogDomain);
+    killer.launcher = launch.pid();
+    killer.find(10s);
+    exit_code = launch.wait_from_start(60s);
+    output = read_file(log);
+    ASSERT_FALSE(launch.timed_out()) << output;
+  }
+  SCOPED_TRACE(output);
+  ASSERT_TRUE(killer.error.empty()) << killer.error;
+  const std::int64_t kill = killer.kill_step.load();
+  ASSERT_GE(kill, kKillExecutiveStep);
+  EXPECT_NE(exit_code, 0);  // the executive failed: the launch says so
+  ASSERT_TRUE(fs::exists(summary));
+  const nlohmann::json g = nlohmann::json::parse(read_file(summary)).at("graph");
+  const corvus::sim::EarthImagingScenario scenario =
+      corvus::sim::load_earth_imaging_scenario("", {});
+  const std::int64_t last = scenario.episode_steps - 1;
+  // Configurations stop at the kill (the executive may have answered the step in flight).
+  ASSERT_EQ(g.at("missing_config_intervals").size(), 1u) << g.dump();
+  const std::int64_t first_missing = g.at("missing_config_intervals").at(0).at(0);
+  EXPECT_GE(first_missing, kill);
+  EXPECT_LE(first_missing, kill + 1);
+  EXPECT_EQ(g.at("missing_config_intervals").at(0).at(1), last);
+  // The third miss in a row trips the watchdog; it flies the safe configuration to the end.
+  const std::int64_t trip = first_missing + kWatchdogMisses - 1;
+  EXPECT_EQ(g.at("watchdog_intervals"), nlohmann::json::array({{trip, last}})) << g.dump();
+  EXPECT_EQ(g.at("watchdog_steps"), last - trip + 1);
+  EXPECT_NE(output.find("watchdog: no /fsw/config for 3 steps in a row; flying the safe "
+                        "configuration (charge, sun pointing) from step " +
+                        std::to_string(trip)),
+            std::string::npos);
 }
 
 }  // namespace
