@@ -74,7 +74,7 @@ add_library(corvus_launch STATIC
   launch/unique_fd.cpp)
 corvus_headers(corvus_launch DIRS nodes/launch)
 target_link_libraries(corvus_launch PUBLIC corvus_sim yaml-cpp nlohmann_json::nlohmann_json
-                      PRIVATE corvus_dds)
+                      corvus_dds)
 
 # corvus_step: what the step components are written in, DDS-free: the step-component interface,
 # the node runtime (command line, logs, step gate, scenario loading) and the scenarios' message

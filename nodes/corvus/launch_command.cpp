@@ -102,6 +102,8 @@ Command add_launch_command(CLI::App& app) {
     so.sigterm_grace_s = desc.sigterm_grace_s;
     so.stop_fd = stop.fd();
     so.domain_id = desc.domain_id;
+    so.monitor_heartbeats = true;
+    so.profile = desc.profile;
     const launch::FileStamp summary_before =
         desc.summary_path.empty() ? launch::FileStamp{} : launch::file_stamp(desc.summary_path);
     const std::string started = launch::utc_now_iso8601();

@@ -340,6 +340,10 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
     if (node.has("on_exit"))
       spec.shutdown_on_exit = node.choice("on_exit", {"continue", "shutdown"}) == "shutdown";
     if (node.has("respawn")) spec.respawn = node.boolean("respawn");
+    // The sim owns the episode's state: a respawned one would fly from step 0 again, which the
+    // other nodes reject as stale, and the launch would report a mission nobody flew whole.
+    if (spec.respawn && e.kind->name == "sim")
+      node.fail("respawn", "a sim cannot rejoin its episode (a respawned sim restarts at step 0)");
     for (const char* key : {"respawn_delay", "respawn_max_retries"}) {
       if (node.has(key) && !spec.respawn) node.fail(key, "allowed only with respawn: true");
     }
@@ -348,6 +352,11 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
     if (node.has("respawn_max_retries"))
       spec.respawn_max_retries = static_cast<int>(node.integer("respawn_max_retries", -1, 1000000));
     if (node.has("start_delay")) spec.start_delay_s = node.number("start_delay", 0.0, 86400.0);
+    if (node.has("on_hang")) {
+      if (e.kind->name == "process")
+        node.fail("on_hang", "a process node publishes no heartbeat to watch");
+      spec.restart_on_hang = node.choice("on_hang", {"warn", "restart"}) == "restart";
+    }
 
     // The node's own parameters, with what the command line imposes. The document's nodes are
     // handles into it, so these edits are what the checks below (and resolved_yaml) see.

@@ -49,6 +49,9 @@ struct NodeSpec {
   double start_delay_s = 0.0;
   /// A corvus node executable: `argv` + --check checks its parameters and files without DDS.
   bool checkable = false;
+  /// on_hang: restart — a hung node (alive, heartbeat missed) is killed, and its respawn (if
+  /// any) follows; otherwise the launcher only warns.
+  bool restart_on_hang = false;
 };
 
 struct LaunchDescription {

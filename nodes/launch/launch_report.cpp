@@ -44,6 +44,8 @@ std::vector<std::string> node_summary_lines(const LaunchOutcome& outcome) {
     double down = 0.0;
     for (const auto& [from, to] : n.downtime) down += to - from;
     if (!n.downtime.empty()) line += ", down " + seconds_text(down);
+    if (!n.heartbeat_losses.empty())
+      line += ", heartbeat lost " + plural(n.heartbeat_losses.size(), "time");
     if (n.failed) line += "; FAILED: " + n.failure;
     lines.push_back(line);
   }
@@ -101,6 +103,17 @@ std::string launch_report_json(const LaunchDescription& launch, const LaunchOutc
     }
     node["downtime_s"] = std::move(down);
     node["total_downtime_s"] = round_ms(total);
+    ordered_json losses = ordered_json::array();
+    for (const HeartbeatLoss& l : n.heartbeat_losses) {
+      ordered_json loss;
+      loss["at_s"] = round_ms(l.at_s);
+      loss["step"] = l.step;
+      loss["reason"] = l.reason;
+      loss["back_after_s"] = l.back_after_s < 0.0 ? ordered_json() : ordered_json(round_ms(l.back_after_s));
+      loss["action"] = l.action;
+      losses.push_back(std::move(loss));
+    }
+    node["heartbeat_losses"] = std::move(losses);
     nodes[n.name] = std::move(node);
   }
   doc["nodes"] = std::move(nodes);

@@ -471,6 +471,81 @@ void Supervisor::clean_before_start() {
   }
 }
 
+void Supervisor::start_heartbeat_monitor() {
+  if (!options_.monitor_heartbeats || options_.domain_id < 0) return;
+  if (std::none_of(nodes_.begin(), nodes_.end(), [](const Node& n) { return n.spec.checkable; }))
+    return;
+  health_pipe_.emplace(make_pipe());
+  set_nonblocking(health_pipe_->read.get());
+  set_nonblocking(health_pipe_->write.get());
+  dds::ParticipantOptions po;
+  po.name = "launch_monitor";
+  po.domain_id = options_.domain_id;
+  po.profile_path = options_.profile;
+  monitor_participant_ = std::make_unique<dds::Participant>(po);
+  dds::HeartbeatMonitorOptions mo;
+  const int wake_fd = health_pipe_->write.get();
+  mo.on_change = [this, wake_fd](const dds::NodeHealth& h) {
+    {
+      const std::lock_guard lock(health_mutex_);
+      health_events_.push_back(h);
+    }
+    const char byte = 1;
+    (void)!::write(wake_fd, &byte, 1);  // full: the loop is awake already
+  };
+  monitor_ = std::make_unique<dds::HeartbeatMonitor>(*monitor_participant_, mo);
+}
+
+// A corvus node whose process runs but whose heartbeat stopped is hung (or stopped): reported
+// live, recorded, and killed if its on_hang is restart (its exit then goes as any other's).
+void Supervisor::handle_health(Clock::time_point now) {
+  char drain[64];
+  while (::read(health_pipe_->read.get(), drain, sizeof drain) > 0) {
+  }
+  std::vector<dds::NodeHealth> events;
+  {
+    const std::lock_guard lock(health_mutex_);
+    events.swap(health_events_);
+  }
+  for (const dds::NodeHealth& h : events) {
+    const auto it = std::find_if(nodes_.begin(), nodes_.end(),
+                                 [&](const Node& n) { return n.spec.name == h.node; });
+    if (it == nodes_.end() || !it->spec.checkable) continue;
+    Node& node = *it;
+    std::vector<HeartbeatLoss>& losses = node.outcome.heartbeat_losses;
+    const bool open = !losses.empty() && losses.back().back_after_s < 0.0;
+    if (h.alive) {
+      if (!open) continue;
+      HeartbeatLoss& loss = losses.back();
+      loss.back_after_s = seconds(now) - loss.at_s;
+      say(node.spec.name + ": heartbeat back after " + format_seconds(loss.back_after_s) +
+          " (at step " + std::to_string(h.step) + ")");
+      continue;
+    }
+    // Dead by its process's exit: the supervision of the process says so already.
+    const bool running = node.state == State::kRunning && node.child && !stopping_;
+    if (!running || open || h.reason == dds::NodeHealth::Reason::stopped) continue;
+    if (node.child->try_reap()) continue;  // exited just now: the pidfd will tell
+    HeartbeatLoss loss;
+    loss.at_s = seconds(now);
+    loss.step = h.step;
+    loss.reason = std::string(dds::reason_name(h.reason));
+    loss.action = node.spec.restart_on_hang ? "restart" : "warn";
+    say(node.spec.name + " (pid " + std::to_string(node.child->pid()) +
+        ") is alive but its heartbeat stopped (" + loss.reason + ", last at step " +
+        std::to_string(h.step) + "): hung?" +
+        (node.spec.restart_on_hang ? " on_hang: restart: killing it" : " on_hang: warn"));
+    losses.push_back(loss);
+    if (node.spec.restart_on_hang) {
+      try {
+        (void)node.child->signal_group(SIGKILL);
+      } catch (const SystemError& e) {
+        say("cannot kill " + node.spec.name + ": " + e.what());
+      }
+    }
+  }
+}
+
 LaunchOutcome Supervisor::run() {
   t0_ = Clock::now();
   if (options_.adopt_orphans && ::prctl(PR_SET_CHILD_SUBREAPER, 1) != 0) {
@@ -490,13 +565,21 @@ LaunchOutcome Supervisor::run() {
     clean_before_start();
     shm_baseline_ = dds::list_fastdds_shm_files(options_.shm_directory);
   }
+  try {
+    start_heartbeat_monitor();
+  } catch (const std::exception& e) {
+    say(std::string("heartbeats are not watched: ") + e.what());
+    monitor_.reset();
+    monitor_participant_.reset();
+    health_pipe_.reset();
+  }
   for (Node& n : nodes_) {
     n.start_at = t0_ + std::chrono::duration_cast<Clock::duration>(
                            std::chrono::duration<double>(n.spec.start_delay_s));
   }
 
   std::vector<pollfd> fds;
-  enum class Kind { kStop, kChild, kStream };
+  enum class Kind { kStop, kChild, kStream, kHealth };
   std::vector<std::pair<Kind, std::size_t>> what;
   while (true) {
     const Clock::time_point now = Clock::now();
@@ -535,6 +618,10 @@ LaunchOutcome Supervisor::run() {
         what.emplace_back(Kind::kChild, i);
       }
     }
+    if (health_pipe_) {
+      fds.push_back({health_pipe_->read.get(), POLLIN, 0});
+      what.emplace_back(Kind::kHealth, 0);
+    }
     for (std::size_t i = 0; i < streams_.size(); ++i) {
       if (streams_[i]->fd) {
         fds.push_back({streams_[i]->fd.get(), POLLIN, 0});
@@ -569,7 +656,9 @@ LaunchOutcome Supervisor::run() {
     }
     for (std::size_t k = 0; k < fds.size(); ++k) {
       if (fds[k].revents == 0) continue;
-      if (what[k].first == Kind::kStop) {
+      if (what[k].first == Kind::kHealth) {
+        handle_health(after);
+      } else if (what[k].first == Kind::kStop) {
         if ((fds[k].revents & POLLIN) != 0) {
           handle_stop_fd(after);
         } else {
@@ -597,6 +686,9 @@ LaunchOutcome Supervisor::run() {
 
 LaunchOutcome Supervisor::finish() {
   const double end = seconds(Clock::now());
+  // The monitor's participant goes before the clean-up, so its own files are not kept.
+  monitor_.reset();
+  monitor_participant_.reset();
   if (!killed_while_running_.empty()) {
     clean_shared_memory(killed_while_running_);
   } else if (killed_while_stopping_) {

@@ -21,13 +21,18 @@
 
 #include <sys/types.h>
 
+#include <cstdint>
+
 #include <chrono>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "nodes/dds/heartbeat.hpp"
+#include "nodes/dds/participant.hpp"
 #include "nodes/launch/child_process.hpp"
 #include "nodes/launch/launch_file.hpp"
 #include "nodes/launch/line_prefixer.hpp"
@@ -49,6 +54,11 @@ struct SupervisorOptions {
   /// The environment the nodes' own entries are added to; nullopt: this process's.
   std::optional<std::vector<std::string>> environment;
   double output_drain_s = 1.0;  ///< after the last node exits, wait this long for its output
+  /// Watch the corvus nodes' heartbeats on `domain_id` with a participant of the launcher's own
+  /// (dds::HeartbeatMonitor: DEADLINE and LIVELINESS of /health/heartbeat), so that a node that
+  /// is alive but hung is reported live, recorded, and restarted if its on_hang says so.
+  bool monitor_heartbeats = false;
+  std::string profile;  ///< the DDS profile of that participant (empty: the default)
 };
 
 /// One run of a node (one process).
@@ -62,6 +72,15 @@ struct RunRecord {
   std::string start_error;           ///< non-empty: the program could not be started
 };
 
+/// A corvus node alive (its process running) whose heartbeat stopped: hung, or stopped (SIGSTOP).
+struct HeartbeatLoss {
+  double at_s = 0.0;         ///< wall seconds since the launch started
+  std::int64_t step = -1;    ///< the step of its last heartbeat
+  std::string reason;        ///< deadline_missed or liveliness_lost
+  double back_after_s = -1;  ///< until its next heartbeat; -1: never came back
+  std::string action;        ///< warn, or restart (the node was killed; its respawn follows)
+};
+
 struct NodeOutcome {
   std::string name;
   std::string kind;
@@ -72,6 +91,7 @@ struct NodeOutcome {
   std::string failure;  ///< one line, when failed
   /// Wall-second intervals [from, to) in which the node was down after failing.
   std::vector<std::pair<double, double>> downtime;
+  std::vector<HeartbeatLoss> heartbeat_losses;
 };
 
 struct LaunchOutcome {
@@ -138,6 +158,8 @@ class Supervisor {
   void reap_lingering(Clock::time_point now);
   void clean_shared_memory(const std::string& after);
   void clean_before_start();
+  void start_heartbeat_monitor();
+  void handle_health(Clock::time_point now);
   bool any_active() const;
   std::vector<std::string> environment_of(const NodeSpec& spec) const;
   LaunchOutcome finish();
@@ -163,6 +185,13 @@ class Supervisor {
   std::optional<std::size_t> trigger_;  // the on_exit: shutdown node that ended the run
   std::string stop_reason_;
   std::vector<std::string> shm_removed_;
+  // The heartbeat monitor (options_.monitor_heartbeats): its callbacks queue the changes and
+  // wake the poll loop through the pipe.
+  std::mutex health_mutex_;
+  std::vector<dds::NodeHealth> health_events_;
+  std::optional<Pipe> health_pipe_;
+  std::unique_ptr<dds::Participant> monitor_participant_;
+  std::unique_ptr<dds::HeartbeatMonitor> monitor_;
 };
 
 }  // namespace corvus::launch

@@ -63,6 +63,8 @@ constexpr int kRespawnDomain = 210;
 constexpr int kNoRespawnDomain = 211;
 constexpr int kKilledLauncherDomain = 142;
 constexpr int kWatchdogDomain = 143;
+constexpr int kHungWarnDomain = 144;
+constexpr int kHungRestartDomain = 145;
 constexpr std::int64_t kKillStep = 20;
 // Small, so that the safe-mode stretch of the drill stays short (about 70 steps without respawn).
 constexpr double kCommandDeadlineS = 0.3;
@@ -612,6 +614,90 @@ TEST(GraphDrill, WithTheExecutiveDeadTheWatchdogFliesTheSafeConfigurationAndSays
                         "configuration (charge, sun pointing) from step " +
                         std::to_string(trip)),
             std::string::npos);
+}
+
+// A policy stopped (SIGSTOP) for 3 s in a paced mission: alive, but its heartbeat stops. The
+// launcher's monitor reports it live within the heartbeat deadline (1 s, nodes/dds/qos.hpp) with
+// the node's name and records it in the launch report; on_hang: restart kills it, and its respawn
+// flies the rest of the mission.
+struct HungRun {
+  int exit_code = -1;
+  std::string output;
+  nlohmann::json report;
+};
+
+HungRun run_with_a_hung_policy(int domain, bool restart) {
+  HungRun run;
+  TempDir dir("corvus_hung_");
+  const fs::path file = dir.path / "hung.yaml";
+  const fs::path log = dir.path / "launch.log";
+  std::string text = read_file(fs::path(CORVUS_SOURCE_DIR) / "launch_configs/earth_imaging.yaml");
+  const std::string policy_line = "    parameters: {policy: ../policy/trained/earth_imaging.yaml, "
+                                  "deterministic: true}\n";
+  const std::size_t at = text.find(policy_line);
+  EXPECT_NE(at, std::string::npos) << text;
+  if (at == std::string::npos) return run;
+  text.replace(at, policy_line.size(),
+               "    parameters: {policy: " + kPolicy + ", deterministic: true}\n" +
+                   (restart ? "    on_hang: restart\n    respawn: true\n" : ""));
+  write_text_file(file, text);
+  ctest::ChildProcess launch =
+      ctest::start_launch(file, dir.path / "summary.json", log, domain, {"--pace", "1500"});
+  const auto until = std::chrono::steady_clock::now() + 30s;
+  while (read_file(log).find("flying seed") == std::string::npos &&
+         std::chrono::steady_clock::now() < until)
+    std::this_thread::sleep_for(20ms);
+  std::this_thread::sleep_for(1s);
+  const pid_t policy = ctest::find_child(launch.pid(), "corvus-policy");
+  EXPECT_GT(policy, 0);
+  if (policy > 0) {
+    ::kill(policy, SIGSTOP);
+    std::this_thread::sleep_for(3s);
+    ::kill(policy, SIGCONT);
+  }
+  run.exit_code = launch.wait_from_start(60s);
+  run.output = read_file(log);
+  const fs::path report = dir.path / "summary.launch_report.json";
+  if (fs::exists(report)) run.report = nlohmann::json::parse(read_file(report));
+  return run;
+}
+
+TEST(GraphDrill, AHungNodeIsReportedLiveAndRecorded) {
+  const HungRun run = run_with_a_hung_policy(kHungWarnDomain, false);
+  SCOPED_TRACE(run.output);
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_NE(run.output.find("] policy (pid "), std::string::npos);
+  EXPECT_NE(run.output.find("is alive but its heartbeat stopped (deadline missed"),
+            std::string::npos);
+  ASSERT_TRUE(run.report.is_object());
+  const nlohmann::json& losses = run.report["nodes"]["policy"]["heartbeat_losses"];
+  ASSERT_EQ(losses.size(), 1u) << losses.dump();
+  EXPECT_EQ(losses[0]["reason"], "deadline missed");
+  EXPECT_EQ(losses[0]["action"], "warn");
+  EXPECT_GE(losses[0]["step"].get<int>(), 0);
+  // Stopped 3 s and found once the 1-s deadline passed, it is back within the stop's remaining
+  // 2 s plus a heartbeat period (0.25 s) and delivery; never as long as the stop itself. (Under
+  // load the deadline's callback comes late, which only shortens it.)
+  const double back = losses[0]["back_after_s"].get<double>();
+  EXPECT_GT(back, 0.5);
+  EXPECT_LT(back, 3.0);
+  for (const char* other : {"sim", "nav", "shield", "executive", "ground"})
+    EXPECT_TRUE(run.report["nodes"][other]["heartbeat_losses"].empty()) << other;
+}
+
+TEST(GraphDrill, AHungNodeWithOnHangRestartIsKilledAndRespawned) {
+  const HungRun run = run_with_a_hung_policy(kHungRestartDomain, true);
+  SCOPED_TRACE(run.output);
+  EXPECT_EQ(run.exit_code, 0);
+  EXPECT_NE(run.output.find("on_hang: restart: killing it"), std::string::npos);
+  ASSERT_TRUE(run.report.is_object());
+  const nlohmann::json& policy = run.report["nodes"]["policy"];
+  ASSERT_EQ(policy["heartbeat_losses"].size(), 1u) << policy.dump();
+  EXPECT_EQ(policy["heartbeat_losses"][0]["action"], "restart");
+  EXPECT_EQ(policy["restarts"], 1);
+  ASSERT_EQ(policy["runs"].size(), 2u) << policy.dump();
+  EXPECT_EQ(policy["runs"][0]["signal"], "SIGKILL");
+  EXPECT_EQ(policy["runs"][1]["exit_code"], 0);
 }
 
 }  // namespace

@@ -652,6 +652,8 @@ TEST_F(LaunchFileTest, ResolvesEveryNodeIntoItsCommandLine) {
                                                 "--param",
                                                 "config_deadline_s=5",
                                                 "--param",
+                                                "watchdog_missed_configs=3",
+                                                "--param",
                                                 "set=spacecraft.mass_kg=300",
                                                 "--param",
                                                 "set=site=indian_ocean",
@@ -881,7 +883,8 @@ TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
        "nodes.sim.parameters.set: element 0: expected key.path=value, got 'nonsense'"},
       {"  sim: {node: sim, parameters: {sed: 1}}\n",
        "nodes.sim.parameters.sed: unknown parameter of a sim node (it takes: scenario, seed, mode, "
-       "rate, config_deadline_s, summary, set, observers, peers, clock_hz)"},
+       "rate, config_deadline_s, watchdog_missed_configs, summary, set, observers, peers, "
+       "clock_hz)"},
       {"  sim: {node: sim, parameters: {seed: 1, set: [spacecraft.mass=1]}}\n",
        "nodes.sim.parameters.set: --set spacecraft.mass=1: unknown key 'spacecraft.mass' in "
        "earth_imaging.yaml"},
@@ -892,6 +895,10 @@ TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
        "nodes.sim.parameters.peers: 'navv' is not a corvus node of this launch (nav)"},
       {"  sim: {node: sim, parameters: {seed: 1}, respawnn: true}\n",
        "nodes.sim.respawnn: unknown key"},
+      {"  sim: {node: sim, parameters: {seed: 1}, respawn: true}\n",
+       "nodes.sim.respawn: a sim cannot rejoin its episode (a respawned sim restarts at step 0)"},
+      {"  p: {node: policy, parameters: {policy: ../policies/p.yaml}, on_hang: hang}\n",
+       "nodes.p.on_hang: 'hang' is not one of: warn, restart"},
       {"  sim: {node: sim, parameters: {seed: 1}, on_exit: stop}\n",
        "nodes.sim.on_exit: 'stop' is not one of: continue, shutdown"},
       {"  p: {node: policy, parameters: {policy: ../policies/p.yaml}, respawn_delay: 1}\n",
@@ -1083,7 +1090,8 @@ TEST_F(LaunchFileTest, NodesParseWhatTheLauncherPasses) {
             "corvus-sim --param: rate: allowed only with mode: paced");
   EXPECT_EQ(error_of("sim", with({"--param", "sed=1"})),
             "corvus-sim --param sed: unknown parameter of a sim node (it takes: scenario, seed, "
-            "mode, rate, config_deadline_s, summary, set, observers, peers, clock_hz)");
+            "mode, rate, config_deadline_s, watchdog_missed_configs, summary, set, observers, "
+            "peers, clock_hz)");
   EXPECT_EQ(error_of("sim", with({"--param", "seed=1", "--param", "seed=2"})),
             "corvus-sim --param seed: given twice");
   EXPECT_EQ(error_of("sim", with({"--domain-id", "999"})),
