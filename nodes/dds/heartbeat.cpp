@@ -71,9 +71,16 @@ void HeartbeatPublisher::set_state(std::uint8_t state, std::string_view detail) 
 }
 
 void HeartbeatPublisher::set_step(std::int64_t step, std::int64_t sim_time_ns) {
-  std::lock_guard lock(mutex_);
-  message_.header().step(step);
-  message_.header().sim_time_ns(sim_time_ns);
+  {
+    std::lock_guard lock(mutex_);
+    // The first step the process acts on goes out at once: a monitor learns when it joined.
+    const bool first = message_.header().step() < 0 && step >= 0;
+    message_.header().step(step);
+    message_.header().sim_time_ns(sim_time_ns);
+    if (!first) return;
+    publish_now_ = true;
+  }
+  cv_.notify_all();
 }
 
 std::uint64_t HeartbeatPublisher::published() const {
@@ -159,13 +166,17 @@ void HeartbeatMonitor::on_heartbeat(const msg::Heartbeat& hb, const fdds::Sample
     auto [it, inserted] = nodes_.try_emplace(name);
     NodeHealth& h = it->second;
     const auto now = std::chrono::steady_clock::now();
+    // Another process under the same name (a respawn faster than the lease), and the first step
+    // a process acts on: changes too.
+    const bool new_process = !inserted && h.pid != hb.pid();
+    const bool first_step = (inserted || new_process || h.step < 0) && hb.header().step() >= 0;
     h.node = name;
     h.state = hb.state();
     h.step = hb.header().step();
     h.sequence_number = hb.sequence_number();
     h.pid = hb.pid();
     h.last_heartbeat = now;
-    if (inserted || !h.alive) {
+    if (inserted || !h.alive || new_process || first_step) {
       h.alive = true;
       h.reason = NodeHealth::Reason::heartbeat;
       h.changed = now;

@@ -87,8 +87,10 @@ std::string_view reason_name(NodeHealth::Reason reason);
 
 struct HeartbeatMonitorOptions {
   QosOverrides qos;  ///< must match the publishers' (deadline, lease)
-  /// Called on every alive <-> dead transition (and on a node's first heartbeat), on a Fast DDS
-  /// thread. It may call the monitor's const methods.
+  /// Called on every alive <-> dead transition, on a node's first heartbeat, on the first
+  /// heartbeat of another process under a known name (a respawn) and on a process's first
+  /// heartbeat that names a step (the publisher sends that one at once), on a Fast DDS thread.
+  /// It may call the monitor's const methods.
   std::function<void(const NodeHealth&)> on_change;
 };
 

@@ -80,6 +80,28 @@ std::string MissionGraphStats::json() const {
   j["missing_config_intervals"] = runs(missing_);
   j["watchdog_steps"] = watchdog_steps_;
   j["watchdog_intervals"] = runs(watchdog_);
+  // The run of `runs` the rejoin falls in or ends: the gap the respawn bridged (its effect).
+  const auto bridged = [](const Intervals& runs, std::int64_t lost, std::int64_t rejoined) {
+    for (auto it = runs.rbegin(); it != runs.rend(); ++it) {
+      const auto& [first, last] = *it;
+      if (first <= rejoined + 1 && last >= std::max<std::int64_t>(lost, 0) - 1 &&
+          last + 1 >= rejoined - 1)
+        return nlohmann::ordered_json::array({first, last});
+    }
+    return nlohmann::ordered_json();
+  };
+  nlohmann::ordered_json rejoins = nlohmann::ordered_json::array();
+  for (const Rejoin& r : rejoins_) {
+    nlohmann::ordered_json e;
+    e["node"] = r.node;
+    e["lost_at_step"] = r.lost_at_step >= 0 ? nlohmann::ordered_json(r.lost_at_step)
+                                            : nlohmann::ordered_json();
+    e["rejoined_at_step"] = r.rejoined_at_step;
+    e["safe_mode_interval"] = bridged(safe_mode_, r.lost_at_step, r.rejoined_at_step);
+    e["missing_config_interval"] = bridged(missing_, r.lost_at_step, r.rejoined_at_step);
+    rejoins.push_back(std::move(e));
+  }
+  j["respawns"] = std::move(rejoins);
   j["step_latency_ms"] = ms(percentiles(latency_s_));
   if (rate_ > 0.0) j["clock_lateness_ms"] = ms(percentiles(clock_lateness_s_));
   return j.dump();

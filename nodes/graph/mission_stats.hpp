@@ -35,6 +35,13 @@ class MissionGraphStats {
     add_step(watchdog_, k);
     ++watchdog_steps_;
   }
+  /// Peer `node` came back as another process (a respawn) at step `rejoined_at_step`; its
+  /// heartbeat was lost at `lost_at_step` (-1: not seen before it was back). The summary lists it
+  /// with its effect: the run of steps flown on the executive's safe mode, and the run flown
+  /// without a configuration, that the rejoin ends (or falls in).
+  void peer_rejoined(std::string node, std::int64_t lost_at_step, std::int64_t rejoined_at_step) {
+    rejoins_.push_back({std::move(node), lost_at_step, rejoined_at_step});
+  }
   /// A /fsw/config arrived for a step already flown.
   void config_late() { ++configs_late_; }
   /// A /sim/clock sample went out `lateness_s` after its wall-clock schedule (paced mode).
@@ -73,6 +80,12 @@ class MissionGraphStats {
   Intervals safe_mode_;
   Intervals missing_;
   Intervals watchdog_;
+  struct Rejoin {
+    std::string node;
+    std::int64_t lost_at_step;
+    std::int64_t rejoined_at_step;
+  };
+  std::vector<Rejoin> rejoins_;
 };
 
 /// `summary_json` (the JSON of `corvus eval`) with `stats` added as its top-level "graph" object.

@@ -11,7 +11,37 @@ namespace corvus::graph {
 
 PeerStart::PeerStart(dds::Participant& participant, std::vector<std::string> peers)
     : peers_(std::move(peers)) {
-  if (!peers_.empty()) monitor_.emplace(participant);
+  if (peers_.empty()) return;
+  dds::HeartbeatMonitorOptions o;
+  o.on_change = [this](const dds::NodeHealth& h) { on_change(h); };
+  monitor_.emplace(participant, o);
+}
+
+void PeerStart::on_change(const dds::NodeHealth& h) {
+  const std::lock_guard lock(mutex_);
+  const std::int64_t k = step_.load(std::memory_order_relaxed);
+  if (!h.alive) {
+    if (k >= 0) lost_at_.try_emplace(h.node, k);
+    return;
+  }
+  const auto [known, first] = pid_.try_emplace(h.node, h.pid);
+  if (first) return;  // its start, not a respawn
+  if (known->second != h.pid) {
+    known->second = h.pid;
+    rejoining_[h.node] = h.pid;
+  }
+  // The respawn rejoins at the first step it acts on, as its own heartbeat says.
+  const auto r = rejoining_.find(h.node);
+  if (r == rejoining_.end() || r->second != h.pid || h.step < 0) return;
+  const auto lost = lost_at_.find(h.node);
+  rejoins_.push_back({h.node, lost != lost_at_.end() ? lost->second : -1, h.step, h.pid});
+  rejoining_.erase(r);
+  if (lost != lost_at_.end()) lost_at_.erase(lost);
+}
+
+std::vector<PeerStart::Rejoin> PeerStart::rejoins() const {
+  const std::lock_guard lock(mutex_);
+  return rejoins_;
 }
 
 PeerStart::PeerStart(dds::Participant& participant, const launch::ParameterSet& sim_parameters)

@@ -2,7 +2,10 @@
 // reader/writer options the lockstep nodes use.
 #pragma once
 
+#include <atomic>
 #include <chrono>
+#include <map>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <vector>
@@ -122,9 +125,30 @@ class PeerStart {
   /// sim started by hand) it can only let discovery settle for 100 ms.
   bool wait(NodeLog& log, std::chrono::nanoseconds timeout = kMatchTimeout) const;
 
+  /// A peer that came back as another process (a respawn): the sim's step in progress when its
+  /// heartbeat was lost (-1: not seen lost before the new one came) and the first step the new
+  /// process acted on (its own heartbeat's).
+  struct Rejoin {
+    std::string node;
+    std::int64_t lost_at_step = -1;
+    std::int64_t rejoined_at_step = -1;
+    std::int32_t pid = 0;
+  };
+  /// The sim's step in progress, for the rejoins it records (the monitor's thread reads it).
+  void set_step(std::int64_t k) { step_.store(k, std::memory_order_relaxed); }
+  std::vector<Rejoin> rejoins() const;
+
  private:
+  void on_change(const dds::NodeHealth& h);
+
   std::vector<std::string> peers_;
-  std::optional<dds::HeartbeatMonitor> monitor_;  // none without peers
+  std::atomic<std::int64_t> step_{-1};
+  mutable std::mutex mutex_;
+  std::map<std::string, std::int32_t, std::less<>> pid_;
+  std::map<std::string, std::int64_t, std::less<>> lost_at_;
+  std::map<std::string, std::int32_t, std::less<>> rejoining_;  // a new pid, no step yet
+  std::vector<Rejoin> rejoins_;
+  std::optional<dds::HeartbeatMonitor> monitor_;  // none without peers; last: its callback goes first
 };
 
 }  // namespace corvus::graph

@@ -98,7 +98,7 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
 
   dds::install_shutdown_handlers();
   dds::Participant participant(participant_options(args));
-  const PeerStart peer_start(participant, p);
+  PeerStart peer_start(participant, p);
   dds::HeartbeatPublisher heartbeat(participant);
   heartbeat.set_state(msg::NODE_STARTING, "waiting for the graph");
   auto outs = make_writers(participant, out_decl);
@@ -177,6 +177,7 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
 
   const auto publish_boundary = [&](bool episode_done) {
     m.fill_boundary(boundary, episode_done);
+    peer_start.set_step(clock.header().step());
     const bool ok = publish_outboxes(outs, boundary, clock.header().step(), log);
     heartbeat.set_step(clock.header().step(), clock.header().sim_time_ns());
     return ok;
@@ -327,6 +328,12 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
   }
   const double wall_s = seconds_since(wall_start);
   stats.finish(m.steps_taken(), wall_s);
+  for (const PeerStart::Rejoin& r : peer_start.rejoins()) {
+    stats.peer_rejoined(r.node, r.lost_at_step, r.rejoined_at_step);
+    log.info(r.node + " rejoined as pid " + std::to_string(r.pid) + " at step " +
+             std::to_string(r.rejoined_at_step) +
+             (r.lost_at_step >= 0 ? " (lost at step " + std::to_string(r.lost_at_step) + ")" : ""));
+  }
 
   // End of the episode: tell the graph, write the summary, exit.
   if (!publish_boundary(true)) log.error("publishing the end of the episode failed");

@@ -428,6 +428,16 @@ TEST(GraphDrill, KilledPolicyRespawnsAndTheExecutiveBridgesTheGapInSafeMode) {
   EXPECT_EQ(policy["runs"][0]["pid"], run.killed_pid);
   EXPECT_EQ(policy["runs"][0]["signal"], "SIGKILL");
   EXPECT_NE(policy["runs"][1]["pid"], run.killed_pid);
+  // The mission summary lists the respawn in steps, with the safe-mode gap it ended.
+  const nlohmann::json& respawns = run.summary.at("graph").at("respawns");
+  ASSERT_EQ(respawns.size(), 1u) << run.summary.at("graph").dump();
+  EXPECT_EQ(respawns[0]["node"], "policy");
+  const std::int64_t rejoined = respawns[0]["rejoined_at_step"];
+  // The respawned policy's first request ends the executive's safe mode: the step after the
+  // gap, or its last step if that request came after the deadline.
+  EXPECT_GE(rejoined, last_safe);
+  EXPECT_LE(rejoined, last_safe + 1);
+  EXPECT_EQ(respawns[0]["safe_mode_interval"], nlohmann::json::array({first_safe, last_safe}));
   ASSERT_EQ(policy["downtime_s"].size(), 1u);
   const double down = policy["total_downtime_s"];
   EXPECT_GE(down, kRespawnDelayS - 0.01);  // the report rounds to ms
