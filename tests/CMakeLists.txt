@@ -31,6 +31,7 @@ function(corvus_integration_test name)
                        FIXTURES_REQUIRED dds_shm)
 endfunction()
 
+corvus_unit_test(allocation_counter_test)
 corvus_unit_test(attitude_control_test corvus_sim)
 corvus_unit_test(attitude_test corvus_sim)
 corvus_unit_test(earth_imaging_env_test corvus_eval)
