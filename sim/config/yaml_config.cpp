@@ -8,6 +8,36 @@
 namespace corvus::config {
 namespace {
 
+// A ConfigError is one line (yaml_config.hpp), but the text it quotes from the input (a value, a
+// name, a key, a --set) may hold line breaks and other control characters: written as escapes
+// (\n, \t, \xNN), so the refusal stays one line whatever the file holds.
+std::string one_line(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (const char c : text) {
+    const auto u = static_cast<unsigned char>(c);
+    if (u >= 0x20 && u != 0x7f) {
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else if (c == '\r') {
+      out += "\\r";
+    } else if (c == '\t') {
+      out += "\\t";
+    } else {
+      static constexpr char hex[] = "0123456789abcdef";
+      out += "\\x";
+      out += hex[u >> 4];
+      out += hex[u & 0xf];
+    }
+  }
+  return out;
+}
+
+[[noreturn]] void refuse(const std::string& message) {
+  throw ConfigError(one_line(message));
+}
+
 std::vector<std::string> split_path(std::string_view path) {
   std::vector<std::string> parts;
   std::size_t start = 0;
@@ -31,49 +61,73 @@ std::string scalar_text(const YAML::Node& node) {
 }  // namespace
 
 namespace {
+// A mapping key as text. yaml-cpp's as<std::string>() throws its BadConversion for a complex key
+// (`? [a, b]`), which would escape every loader unnamed: refused, naming the section and the line.
+std::string key_of(const YAML::Node& key, const Document& doc, const std::string& path) {
+  if (!key.IsScalar() && !key.IsNull()) {
+    refuse(doc.origin_of(path) + ": " + (path.empty() ? "<root>" : path) + ": line " +
+           std::to_string(key.Mark().line + 1) + ": a key is not a plain string");
+  }
+  return key.as<std::string>();
+}
+
 // yaml-cpp keeps both entries of a key given twice in a mapping and a lookup finds the first, so
-// the second would be ignored silently: refused, naming the line of each.
+// the second would be ignored silently: refused, naming the line of each. An alias inside the
+// node it names (`a: &x [*x]`) makes yaml-cpp build a node that contains itself, which every walk
+// of the tree (this one, dump(), a loader's) would follow until the stack overflows: refused,
+// naming the path. `ancestors` are the nodes from the root down to `node`'s parent.
 void refuse_duplicate_keys(const YAML::Node& node, const std::string& source,
-                           const std::string& path) {
+                           const std::string& path, std::vector<YAML::Node>& ancestors) {
+  if (!node.IsSequence() && !node.IsMap()) return;
+  for (const YAML::Node& a : ancestors) {
+    if (a.is(node))
+      refuse(source + ": " + (path.empty() ? "<root>" : path.substr(0, 200)) +
+             ": an alias refers to a node that contains it (line " +
+             std::to_string(node.Mark().line + 1) + ")");
+  }
+  ancestors.push_back(node);
   if (node.IsSequence()) {
     for (std::size_t i = 0; i < node.size(); ++i)
-      refuse_duplicate_keys(node[i], source, path + "." + std::to_string(i));
+      refuse_duplicate_keys(node[i], source, path + "." + std::to_string(i), ancestors);
+    ancestors.pop_back();
     return;
   }
-  if (!node.IsMap()) return;
   std::map<std::string, int> seen;  // key -> its first line
   for (const auto& kv : node) {
     const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : std::string("<complex key>");
     const int line = kv.first.Mark().line + 1;
     const std::string full = path.empty() ? key : path + "." + key;
     if (const auto it = seen.find(key); it != seen.end())
-      throw ConfigError(source + ": " + full.substr(0, 200) + ": duplicate key '" +
+      refuse(source + ": " + full.substr(0, 200) + ": duplicate key '" +
                         key.substr(0, 80) + "' (line " + std::to_string(line) +
                         "; first on line " + std::to_string(it->second) + ")");
     seen.emplace(key, line);
-    refuse_duplicate_keys(kv.second, source, full);
+    refuse_duplicate_keys(kv.first, source, full, ancestors);
+    refuse_duplicate_keys(kv.second, source, full, ancestors);
   }
+  ancestors.pop_back();
 }
 }  // namespace
 
 Document Document::parse(std::string_view text, std::string source) {
   try {
     YAML::Node root = YAML::Load(std::string(text));
-    if (!root.IsMap()) throw ConfigError(source + ": the document is not a YAML mapping");
-    refuse_duplicate_keys(root, source, "");
+    if (!root.IsMap()) refuse(source + ": the document is not a YAML mapping");
+    std::vector<YAML::Node> ancestors;
+    refuse_duplicate_keys(root, source, "", ancestors);
     return Document(root, std::move(source));
   } catch (const YAML::Exception& e) {
-    throw ConfigError(source + ": line " + std::to_string(e.mark.line + 1) +
+    refuse(source + ": line " + std::to_string(e.mark.line + 1) +
                       ": malformed YAML: " + e.msg);
   }
 }
 
 Document Document::load_file(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw ConfigError(path + ": cannot open the file");
+  if (!in) refuse(path + ": cannot open the file");
   std::stringstream buffer;
   buffer << in.rdbuf();
-  if (in.bad()) throw ConfigError(path + ": cannot read the file");
+  if (in.bad()) refuse(path + ": cannot read the file");
   return parse(buffer.str(), path);
 }
 
@@ -81,7 +135,7 @@ void Document::apply_set(std::string_view assignment) {
   const std::string label = "--set " + std::string(assignment);
   const std::size_t eq = assignment.find('=');
   if (eq == std::string_view::npos || eq == 0)
-    throw ConfigError(label + ": expected key.path=value");
+    refuse(label + ": expected key.path=value");
   const std::string path(assignment.substr(0, eq));
   const std::string value_text(assignment.substr(eq + 1));
   const std::vector<std::string> parts = split_path(path);
@@ -90,17 +144,19 @@ void Document::apply_set(std::string_view assignment) {
   for (std::size_t i = 0; i < parts.size(); ++i) {
     walked += (i ? "." : "") + parts[i];
     if (parts[i].empty() || !node.IsMap() || !node[parts[i]])
-      throw ConfigError(label + ": unknown key '" + walked + "' in " + source_);
+      refuse(label + ": unknown key '" + walked + "' in " + source_);
     node.reset(node[parts[i]]);
   }
   YAML::Node value;
   try {
     value = YAML::Load(value_text);
   } catch (const YAML::Exception& e) {
-    throw ConfigError(label + ": malformed value: " + e.msg);
+    refuse(label + ": malformed value: " + e.msg);
   }
+  std::vector<YAML::Node> ancestors;  // the value alone: its own duplicates and cycles
+  refuse_duplicate_keys(value, label, path, ancestors);
   if (node.IsMap() && !value.IsMap())
-    throw ConfigError(label + ": '" + path + "' is a section; set one of its keys");
+    refuse(label + ": '" + path + "' is a section; set one of its keys");
   // Re-walk to assign in place (YAML::Node assignment through a reset handle rebinds).
   YAML::Node parent = root_;
   for (std::size_t i = 0; i + 1 < parts.size(); ++i) parent.reset(parent[parts[i]]);
@@ -128,7 +184,7 @@ Section::Section(const Document& doc, YAML::Node node, std::string path)
       path_(std::move(path)),
       used_(std::make_shared<std::set<std::string>>()) {
   if (!node_.IsMap()) {
-    throw ConfigError(doc.origin_of(path_) + ": " + (path_.empty() ? "<root>" : path_) +
+    refuse(doc.origin_of(path_) + ": " + (path_.empty() ? "<root>" : path_) +
                       ": expected a mapping, got " + scalar_text(node_));
   }
 }
@@ -139,7 +195,7 @@ std::string Section::full(std::string_view key) const {
 
 void Section::fail(std::string_view key, const std::string& problem) const {
   const std::string p = full(key);
-  throw ConfigError(doc_->origin_of(p) + ": " + p + ": " + problem);
+  refuse(doc_->origin_of(p) + ": " + p + ": " + problem);
 }
 
 bool Section::has(std::string_view key) const {
@@ -251,7 +307,7 @@ Section Section::section(std::string_view key) const {
 
 std::vector<std::string> Section::keys() const {
   std::vector<std::string> out;
-  for (const auto& kv : node_) out.push_back(kv.first.as<std::string>());
+  for (const auto& kv : node_) out.push_back(key_of(kv.first, *doc_, path_));
   return out;
 }
 
@@ -262,7 +318,7 @@ std::vector<Section> Section::sections(std::string_view key) const {
   for (std::size_t i = 0; i < n.size(); ++i) {
     const std::string p = full(key) + "[" + std::to_string(i) + "]";
     if (!n[i].IsMap())
-      throw ConfigError(doc_->origin_of(full(key)) + ": " + p + ": expected a mapping");
+      refuse(doc_->origin_of(full(key)) + ": " + p + ": expected a mapping");
     out.emplace_back(*doc_, n[i], p);
   }
   return out;
@@ -270,7 +326,7 @@ std::vector<Section> Section::sections(std::string_view key) const {
 
 void Section::finish() const {
   for (const auto& kv : node_) {
-    const std::string k = kv.first.as<std::string>();
+    const std::string k = key_of(kv.first, *doc_, path_);
     if (!used_->count(k)) fail(k, "unknown key");
   }
 }

@@ -182,3 +182,70 @@ TEST(YamlDocument, AKeyGivenTwiceIsRefusedNamingBothLines) {
             "f.yaml: nodes.0.k: duplicate key 'k' (line 2; first on line 2)");
   EXPECT_EQ(refusal("a: 1\nb: {a: 2}\n"), "accepted");  // the same name in another mapping
 }
+
+// Found by tests/fuzz (issue 18): each escaped the loaders as something other than a one-line
+// ConfigError.
+std::string section_refusal(const std::string& text, const std::string& section) {
+  try {
+    const corvus::config::Document doc = corvus::config::Document::parse(text, "f.yaml");
+    const corvus::config::Section root(doc, doc.root(), "");
+    if (section.empty()) {
+      root.finish();
+    } else {
+      const corvus::config::Section s = root.section(section);
+      (void)s.keys();
+      s.finish();
+    }
+  } catch (const corvus::config::ConfigError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(YamlDocument, AComplexKeyIsRefusedNamingItsSectionAndLine) {
+  // yaml-cpp's BadConversion escaped Section::keys() and Section::finish().
+  EXPECT_EQ(section_refusal("sites:\n  ? [a, b]\n  : 1\n", "sites"),
+            "f.yaml: sites: line 2: a key is not a plain string");
+  EXPECT_EQ(section_refusal("? {a: 1}\n: 2\n", ""),
+            "f.yaml: <root>: line 1: a key is not a plain string");
+}
+
+TEST(YamlDocument, ARefusalQuotingALineBreakStaysOneLine) {
+  // A value, a key or a --set holding a line break or a control character is quoted escaped.
+  EXPECT_EQ(section_refusal("\"a\\nb\": 1\n", ""), "f.yaml: a\\nb: unknown key");
+  EXPECT_EQ(section_refusal("\"t\\tx\\u0001\": 1\n", ""), "f.yaml: t\\tx\\x01: unknown key");
+  corvus::config::Document doc = corvus::config::Document::parse("a: {b: 1}\n", "f.yaml");
+  try {
+    doc.apply_set("a.c\r=2");
+    FAIL() << "accepted";
+  } catch (const corvus::config::ConfigError& e) {
+    EXPECT_STREQ(e.what(), "--set a.c\\r=2: unknown key 'a.c\\r' in f.yaml");
+  }
+}
+
+TEST(YamlDocument, AnAliasInsideTheNodeItNamesIsRefused) {
+  // `&x [*x]` makes yaml-cpp build a node that contains itself: every walk of it overflowed the
+  // stack (the duplicate-key check first).
+  const auto refusal = [](const std::string& text) {
+    try {
+      corvus::config::Document::parse(text, "f.yaml");
+    } catch (const corvus::config::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(refusal("scenario: &a [*a]\n"),
+            "f.yaml: scenario.0: an alias refers to a node that contains it (line 1)");
+  EXPECT_EQ(refusal("a: &m {b: [1, {c: *m}]}\n"),
+            "f.yaml: a.b.1.c: an alias refers to a node that contains it (line 1)");
+  // An alias of a sibling is a copy, not a cycle: accepted.
+  EXPECT_EQ(refusal("a: &x [1, 2]\nb: [*x, *x]\n"), "accepted");
+  corvus::config::Document doc = corvus::config::Document::parse("a: {b: 1}\n", "f.yaml");
+  try {
+    doc.apply_set("a.b=&y [*y]");
+    FAIL() << "accepted";
+  } catch (const corvus::config::ConfigError& e) {
+    EXPECT_STREQ(e.what(),
+                 "--set a.b=&y [*y]: a.b.0: an alias refers to a node that contains it (line 1)");
+  }
+}
