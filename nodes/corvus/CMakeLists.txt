@@ -4,12 +4,14 @@ add_library(corvus_allocation_counter STATIC allocation_counter.cpp)
 corvus_headers(corvus_allocation_counter FILES nodes/corvus/allocation_counter.hpp)
 
 # The `corvus` command: one executable with verbs, as `ros2` has. The top layer: it trains
-# (corvus_ppo), evaluates, launches, inspects and benchmarks.
-add_executable(corvus main.cpp eval_command.cpp bench_command.cpp bench_support.cpp dds_bench.cpp
-                      small_body_bench.cpp low_thrust_bench.cpp train_command.cpp launch_command.cpp topic_command.cpp
-                      bag_command.cpp outage_command.cpp optimize_command.cpp
-                      fault_command.cpp)
-corvus_headers(corvus FILES
+# (corvus_ppo), evaluates, launches, inspects and benchmarks. corvus_cli is everything but main()
+# (the verbs on one CLI11 app), which tests/fuzz/cli_fuzz.cpp parses without running a command.
+add_library(corvus_cli STATIC app.cpp eval_command.cpp bench_command.cpp bench_support.cpp
+                       dds_bench.cpp small_body_bench.cpp low_thrust_bench.cpp train_command.cpp
+                       launch_command.cpp topic_command.cpp bag_command.cpp outage_command.cpp
+                       optimize_command.cpp fault_command.cpp)
+corvus_headers(corvus_cli FILES
+  nodes/corvus/app.hpp
   nodes/corvus/bench_support.hpp
   nodes/corvus/commands.hpp
   nodes/corvus/dds_bench.hpp
@@ -19,7 +21,9 @@ corvus_headers(corvus FILES
   nodes/corvus/tool_verb.hpp)
 # `corvus bench graph` and `bench small_body` default to the launch files and policies of this
 # source tree.
-target_compile_definitions(corvus PRIVATE CORVUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
-target_link_libraries(corvus PRIVATE corvus_eval corvus_ppo corvus_launch corvus_launch_checks
+target_compile_definitions(corvus_cli PRIVATE CORVUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_link_libraries(corvus_cli PUBLIC corvus_eval corvus_ppo corvus_launch corvus_launch_checks
                       corvus_tools corvus_allocation_counter corvus_optimize CLI11::CLI11
                       spdlog::spdlog)
+add_executable(corvus main.cpp)
+target_link_libraries(corvus PRIVATE corvus_cli)
