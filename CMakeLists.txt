@@ -114,6 +114,28 @@ set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 enable_testing()
 
+# CORVUS_FUZZ: also build each fuzz harness of tests/fuzz as a libFuzzer target corvus_fuzz_<name>
+# (clang only: -fsanitize=fuzzer), with the whole build instrumented for coverage. Off by default;
+# the seeded replay drivers corvus_fuzz_<name>_replay are built either way (any compiler).
+option(CORVUS_FUZZ "Build the libFuzzer targets of tests/fuzz (clang)" OFF)
+if(CORVUS_FUZZ)
+  include(CheckCXXSourceCompiles)
+  set(CMAKE_REQUIRED_FLAGS "-fsanitize=fuzzer")
+  check_cxx_source_compiles([=[
+#include <cstddef>
+#include <cstdint>
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t*, std::size_t) { return 0; }
+]=] CORVUS_HAVE_LIBFUZZER)
+  unset(CMAKE_REQUIRED_FLAGS)
+  if(CMAKE_CXX_COMPILER_ID MATCHES "Clang" AND CORVUS_HAVE_LIBFUZZER)
+    add_compile_options(-fsanitize=fuzzer-no-link)
+  else()
+    message(WARNING "CORVUS_FUZZ: ${CMAKE_CXX_COMPILER_ID} cannot link -fsanitize=fuzzer; "
+                    "only the replay drivers are built")
+    set(CORVUS_HAVE_LIBFUZZER OFF)
+  endif()
+endif()
+
 add_subdirectory(sim)
 add_subdirectory(optimize)
 add_subdirectory(idl)

@@ -20,7 +20,8 @@ endfunction()
 # corvus_unit_test(NAME LIBRARIES...): tests/unit/NAME.cpp.
 function(corvus_unit_test name)
   corvus_test_executable(unit ${name} ${ARGN})
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+  set_property(GLOBAL APPEND PROPERTY CORVUS_SANITIZE_TARGETS ${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 LABELS unit)
 endfunction()
 
 # corvus_integration_test(NAME LIBRARIES...): tests/integration/NAME.cpp. The DDS tests leave
@@ -28,7 +29,7 @@ endfunction()
 function(corvus_integration_test name)
   corvus_test_executable(integration ${name} ${ARGN})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600
-                       FIXTURES_REQUIRED dds_shm)
+                       FIXTURES_REQUIRED dds_shm LABELS integration)
 endfunction()
 
 corvus_unit_test(allocation_counter_test)
@@ -273,3 +274,52 @@ add_test(NAME cli.plot_low_thrust
 add_test(NAME cli.eval_last_value_wins
          COMMAND ${CORVUS_EXE} eval --episodes 3 --episodes 1 --set episode.steps=5)
 set_tests_properties(cli.eval_last_value_wins PROPERTIES PASS_REGULAR_EXPRESSION "episodes=1\n")
+
+# ---- fuzz harnesses (issue 18): tests/fuzz/<name>_fuzz.cpp, each with the libFuzzer entry point.
+# corvus_fuzz_<name>_replay (always built): the seeded mutation driver (tests/fuzz/replay_main.cpp)
+# over the harness; ctest's fuzz.<name> replays tests/fuzz/corpus/<name>/ and MUTATIONS mutations
+# of it (seed 18: the same cases every run). corvus_fuzz_<name> (CORVUS_FUZZ=ON with clang): the
+# libFuzzer target, e.g. `build/bin/corvus_fuzz_scenario tests/fuzz/corpus/scenario -max_total_time=60`.
+add_library(corvus_fuzz_support INTERFACE)
+corvus_headers(corvus_fuzz_support FILES tests/fuzz/fuzz_target.hpp)
+set(CORVUS_FUZZ_CORPUS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus)
+function(corvus_fuzz_harness name mutations)
+  set(source ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/${name}_fuzz.cpp)
+  set(defs CORVUS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" CORVUS_BINARY_DIR="${CMAKE_BINARY_DIR}"
+           CORVUS_FUZZ_HARNESS="${name}")
+  add_executable(corvus_fuzz_${name}_replay ${source} ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/replay_main.cpp)
+  set_property(GLOBAL APPEND PROPERTY CORVUS_SANITIZE_TARGETS corvus_fuzz_${name}_replay)
+  target_link_libraries(corvus_fuzz_${name}_replay PRIVATE ${ARGN} corvus_fuzz_support
+                        corvus_allocation_counter)
+  target_compile_definitions(corvus_fuzz_${name}_replay PRIVATE ${defs})
+  add_test(NAME fuzz.${name}
+           COMMAND corvus_fuzz_${name}_replay ${CORVUS_FUZZ_CORPUS}/${name} --mutations ${mutations}
+                   --seed 18 --artifacts ${CMAKE_CURRENT_BINARY_DIR})
+  set_tests_properties(fuzz.${name} PROPERTIES LABELS fuzz TIMEOUT 300)
+  if(CORVUS_HAVE_LIBFUZZER)
+    add_executable(corvus_fuzz_${name} ${source})
+    target_link_libraries(corvus_fuzz_${name} PRIVATE ${ARGN} corvus_fuzz_support
+                          corvus_allocation_counter)
+    target_compile_definitions(corvus_fuzz_${name} PRIVATE ${defs})
+    target_link_options(corvus_fuzz_${name} PRIVATE -fsanitize=fuzzer)
+  endif()
+endfunction()
+corvus_fuzz_harness(yaml_document 5000 corvus_sim)
+corvus_fuzz_harness(scenario 3000 corvus_sim)
+corvus_fuzz_harness(safety_spec 3000 corvus_shield)
+corvus_fuzz_harness(train_config 3000 corvus_ppo)
+corvus_fuzz_harness(policy_file 1500 corvus_env)
+corvus_fuzz_harness(launch 1000 corvus_launch corvus_launch_checks)
+corvus_fuzz_harness(messages 20000 corvus_components corvus_dds)
+corvus_fuzz_harness(bag 1000 corvus_tools)
+corvus_fuzz_harness(cli 5000 corvus_cli)
+# The generator of the corpora's serialized messages, policy files and bags (run by hand, output
+# committed): `build/bin/corvus_fuzz_make_corpus tests/fuzz/corpus`.
+add_executable(corvus_fuzz_make_corpus ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/make_corpus.cpp)
+target_link_libraries(corvus_fuzz_make_corpus PRIVATE corvus_tools corvus_env corvus_fuzz_support
+                      corvus_allocation_counter)
+
+# What `scripts/test --sanitize` builds and runs (ctest labels unit and fuzz): the unit tests and
+# the fuzz replay drivers, not the node graph, the benchmarks or the integration tests.
+get_property(corvus_sanitize_targets GLOBAL PROPERTY CORVUS_SANITIZE_TARGETS)
+add_custom_target(corvus_sanitize_targets DEPENDS ${corvus_sanitize_targets})

@@ -1,0 +1,2 @@
+safety_spec: earth_imaging
+version: 2

@@ -1,0 +1,3 @@
+scenario: earth_imaging
+version: 1
+site: [boulder

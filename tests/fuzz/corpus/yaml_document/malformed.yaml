@@ -1,0 +1,4 @@
+x=1
+scenario: earth_imaging
+version: 1
+site: [boulder
