@@ -458,3 +458,69 @@ TEST(PhysicalScenario, LowThrustPlanetsMustBeOnClosedOrbitsOutsideTheSun) {
   EXPECT_EQ(refused({"transfer.initial_mass_kg=0"}),
             "--set transfer.initial_mass_kg=0: transfer.initial_mass_kg: value 0 must be positive");
 }
+
+// Found by tests/fuzz (issue 18): each escaped the loaders as something other than a one-line
+// ConfigError.
+std::string section_refusal(const std::string& text, const std::string& section) {
+  try {
+    const corvus::config::Document doc = corvus::config::Document::parse(text, "f.yaml");
+    const corvus::config::Section root(doc, doc.root(), "");
+    if (section.empty()) {
+      root.finish();
+    } else {
+      const corvus::config::Section s = root.section(section);
+      (void)s.keys();
+      s.finish();
+    }
+  } catch (const corvus::config::ConfigError& e) {
+    return e.what();
+  }
+  return "accepted";
+}
+
+TEST(YamlDocument, AComplexKeyIsRefusedNamingItsSectionAndLine) {
+  // yaml-cpp's BadConversion escaped Section::keys() and Section::finish().
+  EXPECT_EQ(section_refusal("sites:\n  ? [a, b]\n  : 1\n", "sites"),
+            "f.yaml: sites: line 2: a key that is not a plain string (a list, a mapping or empty)");
+  EXPECT_EQ(section_refusal("? {a: 1}\n: 2\n", ""),
+            "f.yaml: <root>: line 1: a key that is not a plain string (a list, a mapping or empty)");
+}
+
+TEST(YamlDocument, ARefusalQuotingALineBreakStaysOneLine) {
+  // A value, a key or a --set holding a line break or a control character is quoted escaped.
+  EXPECT_EQ(section_refusal("\"a\\nb\": 1\n", ""), "f.yaml: a\\nb: unknown key");
+  EXPECT_EQ(section_refusal("\"t\\tx\\u0001\": 1\n", ""), "f.yaml: t\\tx\\x01: unknown key");
+  corvus::config::Document doc = corvus::config::Document::parse("a: {b: 1}\n", "f.yaml");
+  try {
+    doc.apply_set("a.c\r=2");
+    FAIL() << "accepted";
+  } catch (const corvus::config::ConfigError& e) {
+    EXPECT_STREQ(e.what(), "--set a.c\\r=2: unknown key 'a.c\\r' in f.yaml");
+  }
+}
+
+TEST(YamlDocument, AnAliasInsideTheNodeItNamesIsRefused) {
+  // `&x [*x]` makes yaml-cpp build a node that contains itself: every walk of it overflowed the
+  // stack (the duplicate-key check first). Every alias is refused before a tree is built.
+  const auto refusal = [](const std::string& text) {
+    try {
+      corvus::config::Document::parse(text, "f.yaml");
+    } catch (const corvus::config::ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("accepted");
+  };
+  const std::string why =
+      "a YAML alias (*name): corvus files take no anchors or aliases (an alias shares its node, "
+      "so it would expand on every walk and a --set of one key would change the other)";
+  EXPECT_EQ(refusal("scenario: &a [*a]\n"), "f.yaml: line 1: " + why);
+  EXPECT_EQ(refusal("a: &m {b: [1, {c: *m}]}\n"), "f.yaml: line 1: " + why);
+  EXPECT_EQ(refusal("a: &x [1, 2]\nb: [*x, *x]\n"), "f.yaml: line 2: " + why);
+  corvus::config::Document doc = corvus::config::Document::parse("a: {b: 1}\n", "f.yaml");
+  try {
+    doc.apply_set("a.b=&y [*y]");
+    FAIL() << "accepted";
+  } catch (const corvus::config::ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), "--set a.b=&y [*y]: line 1: " + why);
+  }
+}
