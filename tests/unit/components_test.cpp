@@ -28,6 +28,16 @@ namespace {
 
 using namespace corvus;
 
+/// The shield's command of `mode` for step k (no shield state: off).
+msg::Command mode_command(std::int64_t k, int mode) {
+  msg::Command command;
+  command.header().step(k);
+  command.mode(mode);
+  command.requested_mode(mode);
+  command.shield_state(-1);
+  return command;
+}
+
 /// The executive's /fsw/config of the sim's current step for a command of `mode`.
 msg::FswConfig configuration_for(const sim::EarthImagingSimComponent& sim,
                                  executive::EarthImagingExecutiveComponent& executive, int mode) {
@@ -35,12 +45,7 @@ msg::FswConfig configuration_for(const sim::EarthImagingSimComponent& sim,
   sim.fill_boundary(boundary, false);
   executive::EarthImagingExecutiveComponent::Inputs in;
   in.put(graph::outbox<msg::Science>(boundary).msg);
-  msg::Command command;
-  command.header().step(sim.step());
-  command.mode(mode);
-  command.requested_mode(mode);
-  command.shield_state(-1);
-  in.put(command);
+  in.put(mode_command(sim.step(), mode));
   executive::EarthImagingExecutiveComponent::Out out;
   graph::NodeLog log = graph::NodeLog::quiet();
   executive.step(sim.step(), in, out, log);
@@ -93,12 +98,7 @@ msg::FswConfig small_body_configuration_for(const sim::SmallBodySimComponent& si
   }
   for (std::size_t i = 0; i < 6; ++i) estimate.covariance()[7 * i] = 1.0;
   in.put(estimate);
-  msg::Command command;
-  command.header().step(sim.step());
-  command.mode(mode);
-  command.requested_mode(mode);
-  command.shield_state(-1);
-  in.put(command);
+  in.put(mode_command(sim.step(), mode));
   executive::SmallBodyExecutiveComponent::Out out;
   graph::NodeLog log = graph::NodeLog::quiet();
   executive.step(sim.step(), in, out, log);
