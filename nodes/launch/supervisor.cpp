@@ -10,6 +10,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <set>
 
 #include "nodes/dds/participant.hpp"
@@ -421,54 +422,43 @@ void Supervisor::reap_lingering(Clock::time_point now) {
   });
 }
 
-void Supervisor::clean_shared_memory(const std::string& after) {
-  if (!options_.clean_shm) return;
-  const std::set<std::string> baseline(shm_baseline_.begin(), shm_baseline_.end());
-  const std::set<std::string> ports = dds::shm_port_file_names(options_.domain_id);
+// Removes the stale Fast DDS files `select` accepts, by the clean-up's rules. The domain's ports
+// are this launch's: one that no process on this host maps or holds open is stale at once,
+// without the grace an unattributed orphan gets (a process this sandbox hides could only be
+// another graph on the same domain, which cannot run beside this one anyway).
+std::vector<std::string> Supervisor::remove_stale(
+    const std::function<bool(std::string_view)>& select, bool domain_ports) {
   dds::ShmCleanupOptions opts;
   opts.directory = options_.shm_directory;
-  opts.select = [&](std::string_view name) {
-    const std::string n(name);
-    return ports.count(n) > 0 || baseline.count(n) == 0;
-  };
+  opts.no_other_participants = domain_ports;
+  opts.select = select;
   const dds::ShmCleanupReport report = dds::clean_stale_shm_files(opts);
   for (const std::string& e : report.errors) say("shared-memory clean-up: " + e);
-  if (!report.removed.empty()) {
-    say("removed " + std::to_string(report.removed.size()) +
-        " stale Fast DDS shared-memory files after " + after + ": " + join_names(report.removed));
-    shm_removed_.insert(shm_removed_.end(), report.removed.begin(), report.removed.end());
-  }
+  shm_removed_.insert(shm_removed_.end(), report.removed.begin(), report.removed.end());
+  return report.removed;
 }
 
-// What a killed launch (or anything else) left on this domain: its SHM ports (the RTPS port
-// mapping names the domain), and transport segments, which carry no domain, whose lock files
-// nobody holds (Fast DDS's own test of a dead segment, as `fastdds shm clean` applies it). The
-// domain is this launch's: a port of it that no process on this host maps or holds open is
-// stale now, without the grace an unattributed orphan gets (a process this sandbox hides could
-// only be another graph on the same domain, which cannot run beside this one anyway).
-void Supervisor::clean_before_start() {
+// Before the start: what a killed launch (or anything else) left on this domain — its ports (the
+// RTPS port mapping names the domain) — and transport segments, which carry no domain, whose
+// lock files nobody holds (Fast DDS's own test of a dead segment, as `fastdds shm clean` applies
+// it). Later (`after`): the domain's ports and what appeared since the start.
+void Supervisor::clean_shared_memory(const std::string& after) {
+  if (!options_.clean_shm) return;
+  const bool start = after.empty();
   const std::set<std::string> ports = dds::shm_port_file_names(options_.domain_id);
-  const auto clean = [&](bool domain_ports) {
-    dds::ShmCleanupOptions opts;
-    opts.directory = options_.shm_directory;
-    opts.no_other_participants = domain_ports;
-    opts.select = [&](std::string_view name) {
-      return domain_ports ? ports.count(std::string(name)) > 0
-                          : dds::is_fastdds_segment_file(name);
-    };
-    const dds::ShmCleanupReport report = dds::clean_stale_shm_files(opts);
-    for (const std::string& e : report.errors) say("shared-memory clean-up: " + e);
-    shm_removed_.insert(shm_removed_.end(), report.removed.begin(), report.removed.end());
-    return report.removed;
-  };
-  std::vector<std::string> removed = clean(true);
-  const std::vector<std::string> segments = clean(false);
-  removed.insert(removed.end(), segments.begin(), segments.end());
-  if (!removed.empty()) {
-    say("removed " + std::to_string(removed.size()) +
-        " stale Fast DDS shared-memory files before the start (left by a killed run): " +
-        join_names(removed));
-  }
+  const std::set<std::string> baseline(shm_baseline_.begin(), shm_baseline_.end());
+  std::vector<std::string> removed =
+      remove_stale([&](std::string_view n) { return ports.count(std::string(n)) > 0; }, true);
+  const std::vector<std::string> others = remove_stale(
+      [&](std::string_view n) {
+        return start ? dds::is_fastdds_segment_file(n) : baseline.count(std::string(n)) == 0;
+      },
+      false);
+  removed.insert(removed.end(), others.begin(), others.end());
+  if (removed.empty()) return;
+  say("removed " + std::to_string(removed.size()) + " stale Fast DDS shared-memory files " +
+      (start ? std::string("before the start (left by a killed run)") : "after " + after) + ": " +
+      join_names(removed));
 }
 
 void Supervisor::start_heartbeat_monitor() {
@@ -562,7 +552,7 @@ LaunchOutcome Supervisor::run() {
     if (::sigaction(SIGCHLD, &dfl, nullptr) != 0) throw SystemError("sigaction(SIGCHLD)", errno);
   }
   if (options_.clean_shm) {
-    clean_before_start();
+    clean_shared_memory("");  // before the start
     shm_baseline_ = dds::list_fastdds_shm_files(options_.shm_directory);
   }
   try {

@@ -24,10 +24,12 @@
 #include <cstdint>
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -156,8 +158,10 @@ class Supervisor {
   void close_stream(std::size_t stream_index);
   void handle_stop_fd(Clock::time_point now);
   void reap_lingering(Clock::time_point now);
+  /// `after` empty: the clean-up before the start.
   void clean_shared_memory(const std::string& after);
-  void clean_before_start();
+  std::vector<std::string> remove_stale(const std::function<bool(std::string_view)>& select,
+                                        bool domain_ports);
   void start_heartbeat_monitor();
   void handle_health(Clock::time_point now);
   bool any_active() const;

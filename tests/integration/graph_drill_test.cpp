@@ -61,10 +61,10 @@ using Clock = std::chrono::steady_clock;
 
 constexpr int kRespawnDomain = 210;
 constexpr int kNoRespawnDomain = 211;
-constexpr int kKilledLauncherDomain = 142;
-constexpr int kWatchdogDomain = 143;
-constexpr int kHungWarnDomain = 144;
-constexpr int kHungRestartDomain = 145;
+constexpr int kKilledLauncherDomain = 155;
+constexpr int kWatchdogDomain = 156;
+constexpr int kHungWarnDomain = 157;
+constexpr int kHungRestartDomain = 158;
 constexpr std::int64_t kKillStep = 20;
 // Small, so that the safe-mode stretch of the drill stays short (about 70 steps without respawn).
 constexpr double kCommandDeadlineS = 0.3;

@@ -40,7 +40,7 @@ constexpr int kParityDomain = 226;
 constexpr int kRogueDomain = 227;
 constexpr int kLunarDomain = 224;
 constexpr int kPacedDomain = 225;
-constexpr int kForgerDomain = 141;
+constexpr int kForgerDomain = 154;
 // 0.1 s of wall clock a decision step and a 50 ms command deadline: twice the margin of 3600 x,
 // at which 8 of 80 runs missed a deadline with both cores saturated by other work.
 constexpr int kPaceRate = 1800;

@@ -63,7 +63,7 @@ constexpr int kRogueDomain = 230;
 constexpr int kLateJoinerDomain = 228;
 constexpr int kNavDrillDomain = 229;
 constexpr int kPacedDomain = 231;
-constexpr int kLongMissionDomain = 140;
+constexpr int kLongMissionDomain = 153;
 constexpr std::uint64_t kSeed = 1000;  // the launch files' seed
 constexpr int kDownlink = 10;          // Sec. II.H: action 10, downlink
 
