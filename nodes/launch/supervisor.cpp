@@ -516,6 +516,8 @@ void Supervisor::handle_health(Clock::time_point now) {
     const bool running = node.state == State::kRunning && node.child && !stopping_;
     if (!running || open || h.reason == dds::NodeHealth::Reason::stopped) continue;
     if (node.child->try_reap()) continue;  // exited just now: the pidfd will tell
+    // A loss of a previous run's writer (its lease ends after a respawn started) is not this one's.
+    if (h.pid != node.child->pid()) continue;
     HeartbeatLoss loss;
     loss.at_s = seconds(now);
     loss.step = h.step;
