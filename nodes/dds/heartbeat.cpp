@@ -219,12 +219,20 @@ void HeartbeatMonitor::on_instance_state(const fdds::SampleInfo& info) {
 }
 
 void HeartbeatMonitor::on_deadline_missed(const fdds::RequestedDeadlineMissedStatus& s) {
+  // Fast DDS's deadline timer can fire while the sample that met it is being delivered (a respawn's
+  // first heartbeat). A real miss comes a deadline after the last heartbeat we handled (less our
+  // callback's latency); one within half of it (a period at most) was met.
+  const auto deadline = resolve_qos(QosKind::heartbeat, options_.qos).deadline;
   std::optional<std::string> name;
   {
     std::lock_guard lock(state_mutex_);
     if (auto it = instance_to_node_.find(key_of(s.last_instance_handle));
         it != instance_to_node_.end()) {
-      name = it->second;
+      const auto n = nodes_.find(it->second);
+      const bool heard_in_time = n != nodes_.end() && deadline.count() > 0 &&
+                                 std::chrono::steady_clock::now() - n->second.last_heartbeat <
+                                     deadline / 2;
+      if (!heard_in_time) name = it->second;
     }
   }
   if (name) mark_dead(&*name, NodeHealth::Reason::deadline_missed);

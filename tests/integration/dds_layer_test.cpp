@@ -65,6 +65,7 @@ constexpr int kDomainAllocation = 179;
 constexpr int kDomainParticipantId = 151;
 constexpr int kDomainInert = 180;
 constexpr int kDomainProfile = 181;
+constexpr int kDomainRespawn = 159;
 
 cdds::ParticipantOptions options(const std::string& name, int domain) {
   cdds::ParticipantOptions o;
@@ -809,6 +810,61 @@ TEST(DdsHeartbeat, MonitorSeesAKilledNodeAndItsFilesAreCleanedUp) {
     EXPECT_FALSE(file_exists(f)) << f << " not cleaned";
     EXPECT_NE(std::find(report.removed.begin(), report.removed.end(), f), report.removed.end())
         << f;
+  }
+}
+
+// Child: a node named "twin" heartbeating until killed (the same name in two processes).
+TEST(DdsChild, TwinHeartbeatUntilKilled) {
+  if (!is_child("twin")) GTEST_SKIP() << "child process of DdsHeartbeat.AStoppedPredecessor";
+  ::prctl(PR_SET_PDEATHSIG, SIGKILL);
+  cdds::Participant node(options("twin", kDomainRespawn));
+  cdds::HeartbeatPublisher beat(node, {.period = 100ms, .qos = {}});
+  std::this_thread::sleep_for(30s);
+}
+
+// A hung process (SIGSTOP) replaced by a new one under its name: the old writer's lease ends after
+// the new process was heard from, and that loss belongs to the old process, not to the node.
+TEST(DdsHeartbeat, AStoppedPredecessorsLeaseDoesNotKillItsSuccessor) {
+  std::mutex m;
+  std::vector<cdds::NodeHealth> changes;
+  cdds::HeartbeatMonitorOptions mo;
+  mo.on_change = [&](const cdds::NodeHealth& h) {
+    std::lock_guard lock(m);
+    changes.push_back(h);
+  };
+  cdds::Participant monitor_p(options("monitor", kDomainRespawn));
+  cdds::HeartbeatMonitor monitor(monitor_p, mo);
+  const pid_t first = spawn_child("TwinHeartbeatUntilKilled", {"CORVUS_DDS_TEST_CHILD=twin"});
+  ASSERT_GT(first, 0);
+  const bool first_up = monitor.wait_for("twin", true, 10s);
+  ASSERT_EQ(::kill(first, SIGSTOP), 0);
+  const pid_t second = spawn_child("TwinHeartbeatUntilKilled", {"CORVUS_DDS_TEST_CHILD=twin"});
+  ASSERT_GT(second, 0);
+  bool second_heard = false;
+  const auto until = std::chrono::steady_clock::now() + 10s;
+  while (first_up && std::chrono::steady_clock::now() < until) {
+    if (const auto h = monitor.node("twin"); h && h->pid == second) {
+      second_heard = true;
+      break;
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  // Past the stopped process's lease (kHeartbeatLease) with margin.
+  std::this_thread::sleep_for(cdds::kHeartbeatLease * 3);
+  const std::optional<cdds::NodeHealth> now = monitor.node("twin");
+  ::kill(first, SIGKILL);
+  ::kill(second, SIGKILL);
+  ASSERT_TRUE(ctest::wait_status(first, 5s).has_value());
+  ASSERT_TRUE(ctest::wait_status(second, 5s).has_value());
+  ASSERT_TRUE(first_up) << "first heartbeat never seen";
+  ASSERT_TRUE(second_heard) << "the second process was never heard from";
+  ASSERT_TRUE(now.has_value());
+  EXPECT_TRUE(now->alive) << cdds::reason_name(now->reason);
+  EXPECT_EQ(now->pid, second);
+  std::lock_guard lock(m);
+  for (const cdds::NodeHealth& h : changes) {
+    EXPECT_TRUE(h.alive) << "reported dead (" << cdds::reason_name(h.reason) << ") for pid "
+                         << h.pid;
   }
 }
 
