@@ -193,7 +193,7 @@ corvus_cli_refusal(topic_unknown "corvus topic: unknown topic '/sim/clok' \\(cor
 corvus_cli_refusal(topic_bad_name "topic 'sim/clock': expected a ROS 2 style name" topic info sim/clock)
 corvus_cli_refusal(topic_bad_field "--field header.nope: corvus/msg/Clock has no field 'header.nope'"
                    topic echo /sim/clock --field header.nope)
-corvus_cli_refusal(topic_bad_window "--window 0: expected at least 1" topic hz /sim/clock --window 0)
+corvus_cli_refusal(topic_bad_window "--window: Value 0 not in range 1 to 10000000" topic hz /sim/clock --window 0)
 corvus_cli_refusal(topic_bad_domain "--domain-id 999: expected 0..232" topic list --domain-id 999)
 corvus_cli_refusal(bag_info_missing "corvus bag: bag '/nonexistent/bag': no such directory"
                    bag info /nonexistent/bag)
@@ -243,7 +243,7 @@ set_tests_properties(cli.bag_export_unknown_topic cli.bag_export_unknown_field
 
 # low_thrust (issue 14): refusals of the optimizer, the fault injector and eval's injected event,
 # and the figures script on eval output.
-corvus_cli_refusal(optimize_bad_tolerance "optimize --tolerance: expected a finite value > 0"
+corvus_cli_refusal(optimize_bad_tolerance "optimize --tolerance: expected a finite value in \\(0, 1\\]"
                    optimize --tolerance nan)
 corvus_cli_refusal(optimize_unknown_scenario "--scenario" optimize --scenario small_body)
 corvus_cli_refusal(fault_no_kind "fault inject: name the fault \\(--missed-thrust\\)"
@@ -273,6 +273,10 @@ corvus_cli_refusal(topic_hz_window_negative "--window" topic hz /sim/clock --win
 corvus_cli_refusal(bag_play_rate_tiny "--rate: value 1e-300 is not a finite number" bag play /nonexistent -r 1e-300)
 corvus_cli_refusal(outage_start_huge "--start: value 1e300 is not a finite number"
                    outage inject --station all --start 1e300 --wait 0)
+# The audit of every numeric option and launch-schema number (issue 18): ~950 refusals.
+add_test(NAME cli.numeric_options
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/numeric_options_test.sh ${CORVUS_EXE}
+                 ${CMAKE_SOURCE_DIR})
 add_test(NAME cli.plot_low_thrust
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_low_thrust_test.sh ${CORVUS_EXE}
                  ${CMAKE_SOURCE_DIR})

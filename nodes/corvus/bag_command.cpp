@@ -57,8 +57,9 @@ Command add_bag_command(CLI::App& app) {
   bag->require_subcommand(1);
 
   CLI::App* record = bag->add_subcommand("record", "Record topics until SIGINT/SIGTERM");
-  record->add_option("--domain-id", opts->domain_id,
-                     "DDS domain id (else CORVUS_DOMAIN_ID, else 0)");
+  record
+      ->add_option("--domain-id", opts->domain_id, "DDS domain id (else CORVUS_DOMAIN_ID, else 0)")
+      ->check(non_empty());
   record->add_option("-o,--output", opts->output,
                      "Bag directory to create (default corvus_bag_YYYY_MM_DD-HH_MM_SS)");
   record->add_flag("-a,--all", opts->all, "Record every corvus topic that has a publisher");
@@ -71,14 +72,15 @@ Command add_bag_command(CLI::App& app) {
   info->add_option("bag", opts->bag, "Bag directory")->required();
 
   CLI::App* play = bag->add_subcommand("play", "Republish a bag with its recorded timing");
-  play->add_option("--domain-id", opts->domain_id, "DDS domain id (else CORVUS_DOMAIN_ID, else 0)");
+  play->add_option("--domain-id", opts->domain_id, "DDS domain id (else CORVUS_DOMAIN_ID, else 0)")
+      ->check(non_empty());
   play->add_option("bag", opts->bag, "Bag directory")->required();
   play->add_option("-r,--rate", opts->rate, "Playback rate (2 = twice as fast)")
       ->check(finite_range(1e-6, 1e6))
       ->capture_default_str();
   play->add_option("--wait-for-readers", opts->wait_for_readers,
                    "Seconds to wait for subscribers before the first message")
-      ->check(CLI::Range(0.0, 60.0))
+      ->check(finite_range(0.0, 60.0))
       ->capture_default_str();
 
   CLI::App* export_csv =

@@ -118,7 +118,7 @@ Command add_bench_command(CLI::App& app) {
       ->check(CLI::Range(0, 1000000))
       ->capture_default_str();
   graph_cmd->add_option("--paced-seconds", graph_opts->paced_seconds, "Wall time of each paced run")
-      ->check(CLI::Range(2.0, 3600.0))
+      ->check(finite_range(2.0, 3600.0))
       ->capture_default_str();
   graph_cmd
       ->add_option("--domain-id", graph_opts->domain_id,

@@ -28,6 +28,16 @@ inline CLI::Validator finite_range(double lo, double hi) {
       "FLOAT in [" + CLI::detail::to_string(lo) + " - " + CLI::detail::to_string(hi) + "]");
 }
 
+/// A value that is not empty: CLI11 reads "" into a std::optional as "not given", so
+/// `--domain-id "$UNSET"` would silently fly the default.
+inline CLI::Validator non_empty() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        return text.empty() ? std::string("expected a value, got an empty string") : std::string();
+      },
+      "");
+}
+
 Command add_eval_command(CLI::App& app);
 Command add_bench_command(CLI::App& app);
 Command add_train_command(CLI::App& app);

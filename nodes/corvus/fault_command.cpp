@@ -82,7 +82,8 @@ Command add_fault_command(CLI::App& app) {
   cmd->add_option("--steps", opts->steps, "N, the segments missed")
       ->check(CLI::Range(1, 10'000))
       ->capture_default_str();
-  cmd->add_option("--id", opts->id, "Fault id (default: derived from the event)");
+  cmd->add_option("--id", opts->id, "Fault id (default: derived from the event)")
+      ->check(non_empty());
   cmd->add_option("--reason", opts->reason, "Why, for logs and bags");
   cmd->add_flag("--cancel", opts->cancel, "Revoke the fault with this id instead");
   add_injection_options(*cmd, opts->domain_id, opts->wait_s, opts->min_readers);

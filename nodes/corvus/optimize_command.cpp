@@ -38,8 +38,10 @@ int run(const OptimizeOptions& o) {
       sim::load_low_thrust_scenario(o.scenario_file, o.overrides);
   optimize::LowThrustOptimumOptions options;
   options.terminal_tolerance = o.tolerance.value_or(scenario.success_tolerance);
-  if (!std::isfinite(options.terminal_tolerance) || options.terminal_tolerance <= 0.0)
-    throw config::ConfigError("optimize --tolerance: expected a finite value > 0");
+  // Relative errors of position and velocity: 1 (100 %) already accepts any arrival.
+  if (!std::isfinite(options.terminal_tolerance) || options.terminal_tolerance <= 0.0 ||
+      options.terminal_tolerance > 1.0)
+    throw config::ConfigError("optimize --tolerance: expected a finite value in (0, 1]");
   options.max_evaluations = o.max_evaluations;
   const optimize::LowThrustOptimum r = optimize::optimize_low_thrust(scenario, options);
 
@@ -111,7 +113,8 @@ Command add_optimize_command(CLI::App& app) {
   cmd->add_option("--set", o->overrides, "Override a scenario key: key.path=value")->take_all();
   cmd->add_option("--tolerance", o->tolerance,
                   "Bound on both relative terminal errors (default: the scenario's "
-                  "success_tolerance)");
+                  "success_tolerance)")
+      ->check(non_empty());
   cmd->add_option("--max-evaluations", o->max_evaluations, "SLSQP's evaluation limit")
       ->check(CLI::Range(1, 1000000))
       ->capture_default_str();

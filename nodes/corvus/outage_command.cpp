@@ -85,7 +85,8 @@ Command add_outage_command(CLI::App& app) {
       ->check(finite_range(0.0, 1e9));
   cmd->add_option("--duration", opts->duration_s, "Sim seconds (omitted: until further notice)")
       ->check(finite_range(1e-9, 1e9));
-  cmd->add_option("--id", opts->id, "Outage id (default: derived from station, start, duration)");
+  cmd->add_option("--id", opts->id, "Outage id (default: derived from station, start, duration)")
+      ->check(non_empty());
   cmd->add_option("--reason", opts->reason, "Why, for logs and bags");
   cmd->add_flag("--cancel", opts->cancel, "Revoke the outage with this id instead");
   add_injection_options(*cmd, opts->domain_id, opts->wait_s, opts->min_readers);

@@ -27,7 +27,8 @@ struct TopicOptions {
 };
 
 void add_domain_option(CLI::App* cmd, TopicOptions& o) {
-  cmd->add_option("--domain-id", o.domain_id, "DDS domain id (else CORVUS_DOMAIN_ID, else 0)");
+  cmd->add_option("--domain-id", o.domain_id, "DDS domain id (else CORVUS_DOMAIN_ID, else 0)")
+      ->check(non_empty());
 }
 
 tools::DiscoveryOptions discovery(const TopicOptions& o) {
@@ -54,7 +55,7 @@ Command add_topic_command(CLI::App& app) {
   add_domain_option(list, *opts);
   list->add_flag("-t,--show-types", opts->show_types, "Append each topic's type");
   list->add_option("--spin-time", opts->spin_time, "Seconds to listen to discovery")
-      ->check(CLI::Range(0.1, 60.0))
+      ->check(finite_range(0.1, 60.0))
       ->capture_default_str();
 
   CLI::App* info = topic->add_subcommand("info", "Type, publishers and subscriptions of a topic");
@@ -62,7 +63,7 @@ Command add_topic_command(CLI::App& app) {
   info->add_option("topic", opts->topic, "Topic name, e.g. /sim/clock")->required();
   info->add_flag("-v,--verbose", opts->verbose, "Each endpoint's node, GID and QoS");
   info->add_option("--spin-time", opts->spin_time, "Seconds to listen to discovery")
-      ->check(CLI::Range(0.1, 60.0))
+      ->check(finite_range(0.1, 60.0))
       ->capture_default_str();
 
   CLI::App* echo = topic->add_subcommand("echo", "Print the messages of a topic");
@@ -76,7 +77,9 @@ Command add_topic_command(CLI::App& app) {
   add_domain_option(hz, *opts);
   hz->add_option("topic", opts->topic, "Topic name, e.g. /sim/clock")->required();
   hz->add_option("-w,--window", opts->window, "Intervals in the statistics window")
-      ->check(CLI::NonNegativeNumber)  // -1 would wrap to 2^64 − 1; 0 is refused below
+      // Bounded: the window holds one time per interval (80 MB at the bound), and 2^64 − 1
+      // (what "-1" wraps to) would overflow window + 1.
+      ->check(CLI::Range(std::size_t{1}, std::size_t{10'000'000}))
       ->capture_default_str();
 
   return [opts, list, info, echo, hz]() {

@@ -33,6 +33,7 @@ ParamSpec observers_param() {
   return ParamSpec{.name = "observers",
                    .type = ParamType::kUnsigned,
                    .default_value = "0",
+                   .max = 1000,
                    .help = "extra readers of each topic to wait for (the recorder of --record)"};
 }
 
@@ -62,6 +63,7 @@ std::vector<NodeKind> build_table() {
           {.name = "rate",
            .type = T::kPositive,
            .max = 1e12,
+           .min = 1e-9,  // as --pace
            .when_key = "mode",
            .when_value = "paced",
            .help = "sim seconds per wall second (paced mode)"},
@@ -69,6 +71,7 @@ std::vector<NodeKind> build_table() {
            .type = T::kPositive,
            .default_value = "5",
            .max = 86400,
+           .min = 1e-3,
            .help = "wall seconds to wait for /fsw/config of a step (lockstep)"},
           {.name = "watchdog_missed_configs",
            .type = T::kUnsigned,
@@ -89,6 +92,7 @@ std::vector<NodeKind> build_table() {
            .type = T::kPositive,
            .default_value = "10",
            .max = 10000,
+           .min = 1e-3,
            .when_key = "mode",
            .when_value = "paced",
            .help = "wall-clock ticks of /sim/clock per second between decision steps (paced)"},
@@ -143,6 +147,7 @@ std::vector<NodeKind> build_table() {
                                .type = T::kPositive,
                                .default_value = "2",
                                .max = 86400,
+                               .min = 1e-3,
                                .help = "wall seconds without a command before the safe mode"}}});
   kinds.push_back(NodeKind{.name = "ground",
                            .executable = "corvus-ground",
@@ -154,10 +159,13 @@ std::vector<NodeKind> build_table() {
                                            .help = "list of {station, start_s, duration_s}"},
                                           {.name = "missed_thrust_start_step",
                                            .type = T::kUnsigned,
+                                           .max = 999'999'999,  // as corvus fault inject
                                            .help = "low_thrust: the first segment of a scripted "
                                                    "missed-thrust event (/fault/thruster)"},
                                           {.name = "missed_thrust_steps",
                                            .type = T::kUnsigned,
+                                           .max = 10'000,
+                                           .min = 1,
                                            .help = "low_thrust: its length in segments (1)"}}});
   kinds.push_back(
       NodeKind{.name = "process",
@@ -208,13 +216,25 @@ ParameterSet::Value read_value(const Section& s, const ParamSpec& p,
     }
     case ParamType::kChoice:
       return s.choice(key, std::vector<std::string>(p.choices.begin(), p.choices.end()));
-    case ParamType::kUnsigned:
-      return static_cast<std::uint64_t>(
-          s.integer(key, 0, p.max > 0.0 ? static_cast<long long>(p.max) : LLONG_MAX));
+    case ParamType::kUnsigned: {
+      // Digits only, the whole 64-bit range (a seed of `corvus eval` flies in the graph too).
+      const std::string text = s.string(key);
+      const std::uint64_t lo = static_cast<std::uint64_t>(p.min);
+      const std::uint64_t hi = p.max > 0.0 ? static_cast<std::uint64_t>(p.max) : UINT64_MAX;
+      std::uint64_t v = 0;
+      const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+      if (text.empty() || ec != std::errc{} || end != text.data() + text.size() || v < lo ||
+          v > hi)
+        s.fail(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                        "], got " + config::quote(text));
+      return v;
+    }
     case ParamType::kPositive: {
       const double v = s.positive(key);
       if (p.max > 0.0 && v > p.max)
         s.fail(key, "expected at most " + format_double(p.max) + ", got " + format_double(v));
+      if (v < p.min)
+        s.fail(key, "expected at least " + format_double(p.min) + ", got " + format_double(v));
       return v;
     }
     case ParamType::kBoolean:
@@ -258,8 +278,9 @@ ParameterSet::Value read_value(const Section& s, const ParamSpec& p,
         if (!is_ground_station(outage.station))
           o.fail("station",
                  config::quote(outage.station) + " is not one of: " + ground_station_names());
-        outage.start_s = o.number("start_s", 0.0, 1e12);
-        outage.duration_s = o.positive("duration_s");
+        // At most 1e9 s (31 years) each, as `corvus outage inject`: sim nanoseconds are int64.
+        outage.start_s = o.number("start_s", 0.0, 1e9);
+        outage.duration_s = o.number("duration_s", 1e-9, 1e9);
         o.finish();
         out.push_back(std::move(outage));
       }

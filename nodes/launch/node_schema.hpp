@@ -33,7 +33,7 @@ enum class ParamType {
   kInputFile,    ///< path of an existing file (relative: to the base directory)
   kOutputFile,   ///< path of a file to write, in an existing directory
   kAssignments,  ///< list of "key.path=value" strings
-  kOutages,      ///< list of {station: string, start_s: number >= 0, duration_s: number > 0}
+  kOutages,      ///< list of {station, start_s in [0, 1e9], duration_s in (0, 1e9]}
   kCommand,      ///< non-empty list of strings (a `process` node's command line)
   kNodeNames,    ///< "name,name,...": node names separated by commas, none empty
 };
@@ -47,6 +47,9 @@ struct ParamSpec {
   /// that a conversion (seconds to nanoseconds, a rate into a wall-clock period) cannot overflow
   /// or a deadline never come.
   double max = 0.0;
+  /// kPositive: the smallest value taken (0: any value > 0), so that a rate or deadline is not so
+  /// small that its period overflows or rounds to zero nanoseconds; kUnsigned: the smallest.
+  double min = 0.0;
   std::vector<std::string_view> choices{};
   /// When set, the parameter is allowed only if parameter `when_key` (earlier in the table) has
   /// the value `when_value`, and is then required.

@@ -24,6 +24,7 @@
 #include "policy/eval/earth_imaging_eval.hpp"
 #include "policy/eval/network_policy.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
+#include "tests/support/drill_helpers.hpp"
 #include "tests/support/process_helpers.hpp"
 
 namespace {
@@ -52,8 +53,9 @@ const std::string kPolicy = std::string(CORVUS_SOURCE_DIR) + "/policy/trained/ea
 // Runs `corvus launch FILE --summary SUMMARY` on `domain` with its output in `log`; bounded by
 // `timeout` (then SIGINT, and SIGKILL 10 s later, to the launcher's pid only).
 RunResult run_launch(int domain, const fs::path& summary, const fs::path& log,
-                     std::chrono::seconds timeout, const std::vector<std::string>& extra = {}) {
-  std::vector<std::string> args = {ctest::corvus_exe(), "launch", kLaunchFile, "--summary",
+                     std::chrono::seconds timeout, const std::vector<std::string>& extra = {},
+                     const std::string& launch_file = kLaunchFile) {
+  std::vector<std::string> args = {ctest::corvus_exe(), "launch", launch_file, "--summary",
                                    summary.string()};
   args.insert(args.end(), extra.begin(), extra.end());
   ctest::Stdio stdio;
@@ -304,8 +306,24 @@ TEST(GraphParity, ForgedConfigurationsOfTheCurrentStepAreRefusedAndMissionUnaffe
   };
   std::optional<corvus::dds::Reader<corvus::msg::ClockPubSubType>> clock;
   clock.emplace(forger, corvus::dds::topics::sim_clock, co);
-  std::this_thread::sleep_for(200ms);
-  const RunResult run = run_launch(kForgerDomain, summary, log, 45s);
+  // The forger reads every stream the sim writes and the sim waits for one observer on each, so
+  // step 0 waits for the forger (a 90-step mission is over in 0.1 s: a late match forged nothing).
+  corvus::dds::Reader truth(forger, corvus::dds::topics::sim_truth);
+  corvus::dds::Reader measurement(forger, corvus::dds::topics::sim_measurement);
+  corvus::dds::Reader resources(forger, corvus::dds::topics::sim_resources);
+  corvus::dds::Reader science(forger, corvus::dds::topics::sim_science);
+  std::string text = read_file(kLaunchFile);
+  const std::string sim_line = "parameters: {seed: 1000000, mode: lockstep, config_deadline_s: 5}";
+  const std::size_t at = text.find(sim_line);
+  ASSERT_NE(at, std::string::npos) << text;
+  text.replace(at, sim_line.size(),
+               "parameters: {seed: 1000000, mode: lockstep, config_deadline_s: 5, observers: 1}");
+  for (std::size_t p = text.find("../policy/"); p != std::string::npos;
+       p = text.find("../policy/", p))
+    text.replace(p, 3, std::string(CORVUS_SOURCE_DIR) + "/");
+  const fs::path launch_file = dir.path / "forged.yaml";
+  ctest::write_text_file(launch_file, text);
+  const RunResult run = run_launch(kForgerDomain, summary, log, 45s, {}, launch_file.string());
   clock.reset();
   const std::string output = read_file(log);
   ASSERT_FALSE(run.timed_out) << output;

@@ -749,8 +749,8 @@ TEST_F(LaunchFileTest, SetOverridesTheFile) {
             "--set nodes.sim.parameters.sed=1: unknown key 'nodes.sim.parameters.sed' in " + file);
   EXPECT_EQ(
       set_refusal("nodes.sim.parameters.seed=-1"),
-      "--set nodes.sim.parameters.seed=-1: nodes.sim.parameters.seed: value -1 is outside [0, "
-      "9223372036854775807]");
+      "--set nodes.sim.parameters.seed=-1: nodes.sim.parameters.seed: expected an integer in [0, "
+      "18446744073709551615], got '-1'");
   // The sim's earth_imaging overrides do not exist in small_body: refused before anything runs.
   EXPECT_EQ(set_refusal("parameters.scenario=small_body"),
             file +
@@ -868,9 +868,37 @@ TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
       {"  sim: {node: sim, parameters: {seed: 1}}\n  sim: {node: nav}\n",
        "nodes.sim: duplicate key 'sim' (line 5; first on line 4)"},
       {"  sim: {node: sim, parameters: {seed: -5}}\n",
-       "nodes.sim.parameters.seed: value -5 is outside [0, 9223372036854775807]"},
+       "nodes.sim.parameters.seed: expected an integer in [0, 18446744073709551615], got '-5'"},
+      // The whole 64-bit range of `corvus eval --seed`, and not one past it.
+      {"  sim: {node: sim, parameters: {seed: 18446744073709551616}}\n",
+       "nodes.sim.parameters.seed: expected an integer in [0, 18446744073709551615], got "
+       "'18446744073709551616'"},
+      {"  sim: {node: sim, parameters: {seed: 1e3}}\n",
+       "nodes.sim.parameters.seed: expected an integer in [0, 18446744073709551615], got '1e3'"},
+      // Periods that would overflow or round to nothing, and waits that never end.
+      {"  sim: {node: sim, parameters: {seed: 1, mode: paced, rate: 1e-300}}\n",
+       "nodes.sim.parameters.rate: expected at least 1e-09, got 1e-300"},
+      {"  sim: {node: sim, parameters: {seed: 1, mode: paced, rate: 1, clock_hz: 1e-300}}\n",
+       "nodes.sim.parameters.clock_hz: expected at least 0.001, got 1e-300"},
+      {"  sim: {node: sim, parameters: {seed: 1, config_deadline_s: 1e-300}}\n",
+       "nodes.sim.parameters.config_deadline_s: expected at least 0.001, got 1e-300"},
+      {"  sim: {node: sim, parameters: {seed: 1, observers: 99999999999}}\n",
+       "nodes.sim.parameters.observers: expected an integer in [0, 1000], got '99999999999'"},
+      {"  e: {node: executive, parameters: {command_deadline_s: 1e-300}}\n",
+       "nodes.e.parameters.command_deadline_s: expected at least 0.001, got 1e-300"},
+      {"  g: {node: ground, parameters: {missed_thrust_steps: 0}}\n",
+       "nodes.g.parameters.missed_thrust_steps: expected an integer in [1, 10000], got '0'"},
+      {"  g: {node: ground, parameters: {missed_thrust_start_step: 9223372036854775807}}\n",
+       "nodes.g.parameters.missed_thrust_start_step: expected an integer in [0, 999999999], got "
+       "'9223372036854775807'"},
+      {"  g: {node: ground, parameters: {outages: [{station: madrid, start_s: 1e12, duration_s: "
+       "1}]}}\n",
+       "nodes.g.parameters.outages[0].start_s: value 1e+12 is outside [0, 1e+09]"},
+      {"  g: {node: ground, parameters: {outages: [{station: madrid, start_s: 0, duration_s: "
+       "1e300}]}}\n",
+       "nodes.g.parameters.outages[0].duration_s: value 1e+300 is outside [1e-09, 1e+09]"},
       {"  sim: {node: sim, parameters: {seed: many}}\n",
-       "nodes.sim.parameters.seed: expected an integer, got 'many'"},
+       "nodes.sim.parameters.seed: expected an integer in [0, 18446744073709551615], got 'many'"},
       {"  sim: {node: sim, parameters: {seed: 1, mode: warp}}\n",
        "nodes.sim.parameters.mode: 'warp' is not one of: lockstep, paced"},
       {"  sim: {node: sim, parameters: {seed: 1, rate: 2}}\n",
@@ -915,7 +943,7 @@ TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
        "nodes.p.parameters.deterministic: expected true or false, got '3'"},
       {"  g: {node: ground, parameters: {outages: [{station: madrid, start_s: 0, duration_s: "
        "0}]}}\n",
-       "nodes.g.parameters.outages[0].duration_s: value 0 must be positive"},
+       "nodes.g.parameters.outages[0].duration_s: value 0 is outside [1e-09, 1e+09]"},
       {"  g: {node: ground, parameters: {outages: [{station: madrid, start: 0}]}}\n",
        "nodes.g.parameters.outages[0].start_s: missing required key"},
       {"  g: {node: ground, parameters: {outages: [{station: Boulder, start_s: 0, duration_s: "
@@ -1085,7 +1113,7 @@ TEST_F(LaunchFileTest, NodesParseWhatTheLauncherPasses) {
   };
   EXPECT_EQ(error_of("sim", base), "corvus-sim --param: seed: missing required parameter");
   EXPECT_EQ(error_of("sim", with({"--param", "seed=x"})),
-            "corvus-sim --param: seed: expected an integer, got 'x'");
+            "corvus-sim --param: seed: expected an integer in [0, 18446744073709551615], got 'x'");
   EXPECT_EQ(error_of("sim", with({"--param", "seed=1", "--param", "rate=3"})),
             "corvus-sim --param: rate: allowed only with mode: paced");
   EXPECT_EQ(error_of("sim", with({"--param", "sed=1"})),
