@@ -130,7 +130,7 @@ SmallBodyGroundComponent::SmallBodyGroundComponent(const policy::SmallBodySetup&
                                                    std::span<const launch::Outage> scripted)
     : data_rate_bps_(setup.scenario.data.transmitter_rate_bps),
       min_elevation_rad_(setup.scenario.dsn_min_elevation_rad),
-      plan_(setup.scenario.dsn_schedule,
+      plan_(sim::dsn_schedule_of(setup.scenario),
             setup.scenario.horizon_s + sim::small_body::ground_station_indicator_horizon_s),
       scripted_(announced(scripted, "scripted outage (launch file)")) {
   for (std::size_t i = 0; i < scripted.size(); ++i) {

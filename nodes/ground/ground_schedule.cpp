@@ -10,11 +10,11 @@ namespace corvus::ground {
 using sim::small_body::DownlinkWindow;
 using sim::small_body::StationMask;
 
-GroundSchedule::GroundSchedule(const sim::small_body::DsnScheduleParameters& parameters,
+GroundSchedule::GroundSchedule(const sim::small_body::DsnSchedule& prescribed,
                                double publish_until_s)
-    : schedule_(parameters), publish_until_s_(publish_until_s) {
+    : schedule_(prescribed), publish_until_s_(publish_until_s) {
   outages_.reserve(sim::max_dsn_outages);
-  published_.reserve(static_cast<std::size_t>(parameters.window_count));
+  published_.reserve(static_cast<std::size_t>(prescribed.parameters().window_count));
   rebuild();
 }
 

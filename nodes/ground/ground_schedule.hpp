@@ -31,7 +31,8 @@ class GroundSchedule {
  public:
   /// Windows that start before `publish_until_s` are published (the episode's horizon plus the
   /// indicator's 24-h look-ahead is enough for the policy, Sec. II.G).
-  GroundSchedule(const sim::small_body::DsnScheduleParameters& parameters, double publish_until_s);
+  /// `prescribed`: the scenario's schedule (sim::dsn_schedule_of: its windows and passes).
+  GroundSchedule(const sim::small_body::DsnSchedule& prescribed, double publish_until_s);
 
   /// Applies a notice; returns true if the published windows changed. Throws
   /// std::invalid_argument for end <= start or more than max_dsn_outages outages in force.

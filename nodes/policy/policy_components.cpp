@@ -75,7 +75,7 @@ SmallBodyPolicyComponent::SmallBodyPolicyComponent(const launch::ParameterSet& p
               strings_of(small_body_observation_names(setup_.mdp.observation)),
               small_body_action_names(setup_.mdp.navigation_action), ActionHead::categorical),
       policy_name_(std::filesystem::path(p.text("policy")).filename().string()),
-      schedule_(setup_.scenario.dsn_schedule) {}
+      schedule_(sim::dsn_schedule_of(setup_.scenario)) {}
 
 void SmallBodyPolicyComponent::on_clock(const msg::Clock& c) {
   if (seeded_) return;

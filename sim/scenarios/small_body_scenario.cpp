@@ -300,4 +300,15 @@ SmallBodyScenario parse_small_body_scenario(const config::Document& doc) {
   return s;
 }
 
+small_body::DsnSchedule dsn_schedule_of(const SmallBodyScenario& scenario) {
+  small_body::DsnSchedule schedule(scenario.dsn_schedule);
+  if (!scenario.dsn_station_visibility) return schedule;
+  const small_body::DsnGeometry geometry(
+      small_body::AsteroidOrbit(scenario.asteroid_orbit, scenario.sun_mu_m3_s2),
+      small_body::AsteroidOrbit{small_body::earth_orbit_elements()}, scenario.epoch_utc);
+  schedule.set_passes(
+      small_body::StationPasses(geometry, schedule.windows(), scenario.dsn_min_elevation_rad));
+  return schedule;
+}
+
 }  // namespace corvus::sim

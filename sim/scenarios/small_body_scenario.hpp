@@ -111,6 +111,12 @@ struct SmallBodyScenario {
 /// Parses and checks the scenario; throws config::ConfigError naming file and key.
 SmallBodyScenario parse_small_body_scenario(const config::Document& doc);
 
+/// The scenario's prescribed DSN schedule. With `dsn.station_visibility` its stations' passes over
+/// its windows are set (sim/small_body/dsn.hpp: a window serves only stations that rise during
+/// it, a link needs one above `dsn.min_elevation_deg`); without, every station always sees the
+/// spacecraft. The sim, the ground and the policy all fly on this one.
+small_body::DsnSchedule dsn_schedule_of(const SmallBodyScenario& scenario);
+
 /// The built-in scenario text (sim/scenarios/small_body.yaml compiled into the binary).
 config::Document small_body_default_document();
 

@@ -198,7 +198,7 @@ SmallBodySim::SmallBodySim(const SmallBodyScenario& scenario)
       power_(orbit_, scenario.power, scenario.power.battery_capacity_wh),
       geometry_(orbit_, small_body::AsteroidOrbit{small_body::earth_orbit_elements()},
                 scenario.epoch_utc),
-      schedule_(scenario.dsn_schedule),
+      schedule_(dsn_schedule_of(scenario)),
       nav_errors_(scenario.navigation, 0),
       rigid_body_(box_inertia_kg_m2(scenario.dynamics.spacecraft_mass_kg, scenario.dimensions_m),
                   checked_wheels(scenario.wheels)) {

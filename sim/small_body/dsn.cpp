@@ -145,6 +145,129 @@ StationMask DsnGeometry::visible_stations(double t_s,
   return mask;
 }
 
+// ----------------------------------------------------------------------------- StationPasses
+
+StationPasses::StationPasses(const DsnGeometry& geometry, std::span<const DownlinkWindow> windows,
+                             double min_elevation_rad)
+    : modelled_(true) {
+  if (windows.size() > static_cast<std::size_t>(max_downlink_windows))
+    throw std::invalid_argument("dsn passes: more than " + std::to_string(max_downlink_windows) +
+                                " windows");
+  const Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (int i = 0; i < dsn_station_count; ++i) {
+    const auto id = static_cast<DsnStationId>(i);
+    const auto sees = [&](double t) {
+      return geometry.station_elevation_rad(id, t, centre) >= min_elevation_rad;
+    };
+    // The crossing between a and b (sees(a) != sees(b)), to 1 ms: the first time of the later
+    // state.
+    const auto crossing = [&](double a, double b) {
+      const bool at_a = sees(a);
+      while (b - a > 1e-3) {
+        const double m = 0.5 * (a + b);
+        (sees(m) == at_a ? a : b) = m;
+      }
+      return b;
+    };
+    int& n = count_[i];
+    for (const DownlinkWindow& w : windows) {
+      const double span = w.end_s - w.start_s;
+      if (!(span > 0.0)) continue;
+      const int samples = std::max(4, static_cast<int>(std::ceil(span / 300.0)));
+      const double h = span / samples;
+      double prev_t = w.start_s;
+      bool prev = sees(prev_t);
+      double open = prev ? w.start_s : 0.0;
+      for (int k = 1; k <= samples; ++k) {
+        const double t = k == samples ? w.end_s : w.start_s + k * h;
+        const bool now = sees(t);
+        if (now != prev) {
+          const double c = crossing(prev_t, t);
+          if (now) {
+            open = c;
+          } else if (n < max_passes) {
+            passes_[i][n++] = Pass{open, c};
+          }
+        }
+        prev = now;
+        prev_t = t;
+      }
+      if (prev && n < max_passes) passes_[i][n++] = Pass{open, w.end_s};
+    }
+  }
+}
+
+StationMask StationPasses::visible(double t_s) const {
+  if (!modelled_) return all_dsn_stations;
+  StationMask mask = 0;
+  for (int i = 0; i < dsn_station_count; ++i)
+    for (int k = 0; k < count_[i]; ++k) {
+      const Pass& p = passes_[i][k];
+      if (p.start_s > t_s) break;
+      if (t_s < p.end_s) {
+        mask |= station_bit(static_cast<DsnStationId>(i));
+        break;
+      }
+    }
+  return mask;
+}
+
+double StationPasses::visible_time_s(StationMask stations, double t0_s, double t1_s) const {
+  if (!(t1_s > t0_s) || stations == 0) return 0.0;
+  if (!modelled_) return t1_s - t0_s;
+  // The measure of the union of the stations' passes clipped to [t0, t1): a merge of up to three
+  // time-ordered lists.
+  std::array<int, dsn_station_count> next{};
+  double total = 0.0;
+  double run_start = 0.0, run_end = -1.0;  // the merged interval being built (empty at first)
+  for (;;) {
+    int best = -1;
+    double best_start = 0.0;
+    for (int i = 0; i < dsn_station_count; ++i) {
+      if ((stations & station_bit(static_cast<DsnStationId>(i))) == 0) continue;
+      while (next[i] < count_[i] && passes_[i][next[i]].end_s <= t0_s) ++next[i];
+      if (next[i] >= count_[i]) continue;
+      const double start = passes_[i][next[i]].start_s;
+      if (best < 0 || start < best_start) {
+        best = i;
+        best_start = start;
+      }
+    }
+    if (best < 0 || best_start >= t1_s) break;
+    const Pass& p = passes_[best][next[best]++];
+    const double a = std::max(p.start_s, t0_s);
+    const double b = std::min(p.end_s, t1_s);
+    if (a > run_end) {  // disjoint: close the run
+      if (run_end > run_start) total += run_end - run_start;
+      run_start = a;
+      run_end = b;
+    } else {
+      run_end = std::max(run_end, b);
+    }
+  }
+  if (run_end > run_start) total += run_end - run_start;
+  return total;
+}
+
+std::optional<double> StationPasses::first_visible_s(StationMask stations, double t0_s,
+                                                     double t1_s) const {
+  if (!(t1_s > t0_s) || stations == 0) return std::nullopt;
+  if (!modelled_) return t0_s;
+  std::optional<double> first;
+  for (int i = 0; i < dsn_station_count; ++i) {
+    if ((stations & station_bit(static_cast<DsnStationId>(i))) == 0) continue;
+    for (int k = 0; k < count_[i]; ++k) {
+      const Pass& p = passes_[i][k];
+      if (p.end_s <= t0_s) continue;
+      if (p.start_s >= t1_s) break;
+      const double t = std::max(p.start_s, t0_s);
+      if (!first || t < *first) first = t;
+      break;
+    }
+  }
+  return first;
+}
+
 // ------------------------------------------------------------------------------- DsnSchedule
 
 DsnSchedule::DsnSchedule(const DsnScheduleParameters& parameters) : parameters_(parameters) {
@@ -162,9 +285,28 @@ DsnSchedule::DsnSchedule(const DsnScheduleParameters& parameters) : parameters_(
 
 void DsnSchedule::restore() {
   const auto& p = parameters_;
+  count_ = static_cast<std::size_t>(p.window_count);
   for (std::size_t k = 0; k < count_; ++k) {
     const double end = p.first_window_end_s + static_cast<double>(k) * p.period_s;
     windows_[k] = DownlinkWindow{end - p.window_duration_s, end, p.stations};
+  }
+  drop_invisible_stations();
+}
+
+void DsnSchedule::set_passes(const StationPasses& passes) {
+  passes_ = passes;
+  drop_invisible_stations();
+}
+
+void DsnSchedule::drop_invisible_stations() {
+  if (!passes_.modelled()) return;
+  for (std::size_t k = 0; k < count_; ++k) {
+    DownlinkWindow& w = windows_[k];
+    for (int i = 0; i < dsn_station_count; ++i) {
+      const StationMask bit = station_bit(static_cast<DsnStationId>(i));
+      if ((w.stations & bit) != 0 && !(passes_.visible_time_s(bit, w.start_s, w.end_s) > 0.0))
+        w.stations = static_cast<StationMask>(w.stations & ~bit);
+    }
   }
 }
 
@@ -182,6 +324,7 @@ void DsnSchedule::set_windows(std::span<const DownlinkWindow> windows) {
   }
   std::copy(windows.begin(), windows.end(), windows_.begin());
   count_ = windows.size();
+  drop_invisible_stations();
 }
 
 std::optional<int> DsnSchedule::window_index_at(double t_s) const {
@@ -192,19 +335,23 @@ std::optional<int> DsnSchedule::window_index_at(double t_s) const {
 
 StationMask DsnSchedule::stations_at(double t_s) const {
   const std::optional<int> k = window_index_at(t_s);
-  return k ? windows_[*k].stations : StationMask{0};
+  if (!k || !windows_[*k].available()) return 0;
+  return static_cast<StationMask>(windows_[*k].stations & passes_.visible(t_s));
 }
 
-std::optional<double> DsnSchedule::next_window_start_s(double t_s) const {
-  for (std::size_t k = 0; k < count_; ++k)  // windows are in time order
-    if (windows_[k].available() && windows_[k].start_s > t_s) return windows_[k].start_s;
+std::optional<double> DsnSchedule::next_link_s(double t_s) const {
+  for (std::size_t k = 0; k < count_; ++k) {  // windows are in time order
+    const DownlinkWindow& w = windows_[k];
+    if (!w.available() || w.end_s <= t_s) continue;
+    if (auto t = passes_.first_visible_s(w.stations, std::max(t_s, w.start_s), w.end_s)) return t;
+  }
   return std::nullopt;
 }
 
 double DsnSchedule::ground_station_indicator(double t_s) const {
   const std::optional<int> k = window_index_at(t_s);
-  if (k) return windows_[*k].available() ? 1.0 : 0.0;  // 0 in a removed window (Sec. IV.D)
-  const std::optional<double> next = next_window_start_s(t_s);
+  if (k && !windows_[*k].available()) return 0.0;  // 0 in a removed window (Sec. IV.D)
+  const std::optional<double> next = next_link_s(t_s);
   if (!next) return 0.0;
   return std::clamp(1.0 - (*next - t_s) / ground_station_indicator_horizon_s, 0.0, 1.0);
 }
@@ -212,8 +359,9 @@ double DsnSchedule::ground_station_indicator(double t_s) const {
 double DsnSchedule::link_time_s(double t0_s, double t1_s) const {
   double total = 0.0;
   for (std::size_t k = 0; k < count_; ++k) {
-    if (!windows_[k].available()) continue;
-    total += std::max(0.0, std::min(t1_s, windows_[k].end_s) - std::max(t0_s, windows_[k].start_s));
+    const DownlinkWindow& w = windows_[k];
+    if (!w.available()) continue;
+    total += passes_.visible_time_s(w.stations, std::max(t0_s, w.start_s), std::min(t1_s, w.end_s));
   }
   return total;
 }

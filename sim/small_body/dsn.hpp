@@ -26,13 +26,16 @@
 // the DSN and the prescribed downlink time occurs"). A window is [start, end) in sim seconds and
 // carries the set of stations that serve it; it is available while that set is not empty. A link
 // needs an available window AND (when geometry is modelled) one of its stations seeing the
-// spacecraft above its mask: DsnSchedule gives the first, DsnGeometry the second; the caller
-// combines them (stations_at(t) & visible_stations(t)). With the default epoch and orbits, at
-// least one station sees a spacecraft at the waypoint radius at every minute of the 32 windows
-// (and of the first week), so the schedule alone decides the link in the nominal scenario.
+// spacecraft above its mask. With StationPasses set (the scenario's `dsn.station_visibility`), a
+// window serves only the stations that rise during it — a window whose every serving station
+// stays below its horizon, e.g. after an outage of the one station that sees it, is dropped — and
+// stations_at(t) counts only those above their mask at t, so the indicator, the link time and
+// /ground/schedule all see the sky. With the default epoch and orbits, at least one station sees
+// a spacecraft at the waypoint radius at every minute of the 32 windows (and of the first week),
+// so the schedule alone decides the link in the nominal scenario.
 //
-// Ground station indicator (Sec. II.G): 1 inside an available window; otherwise
-// 1 − (time to the next available window) / 24 h, clamped to [0, 1] (the paper normalises every
+// Ground station indicator (Sec. II.G): 1 while a link is available; otherwise
+// 1 − (time to the next available link) / 24 h, clamped to [0, 1] (the paper normalises every
 // resource state to [0, 1]; the raw value would go negative when the next window is more than a
 // day away, e.g. after an outage), and 0 when no window is left. Inside a window that an outage
 // removed, the indicator is 0 (Sec. IV.D: "During the removed downlink window, the downlink state
@@ -158,6 +161,43 @@ inline constexpr int max_downlink_windows = 366;
 /// Sec. II.G: the indicator's horizon, 24 h.
 inline constexpr double ground_station_indicator_horizon_s = 86400.0;
 
+/// When each station sees the asteroid at or above the elevation mask, inside a set of windows
+/// (Sec. II.H: a link needs the spacecraft "within the elevation and range requirements of the
+/// DSN" during "the prescribed downlink time"). The spacecraft flies within tens of km of an
+/// asteroid ~0.12 AU (1.9e10 m) from the Earth: its elevation differs from the asteroid centre's by
+/// under 1e-5 rad, a rise or set by under 0.1 s, so one set of passes serves the whole episode
+/// (the sim still checks the spacecraft's own elevation at every science step). Passes are found
+/// by sampling each window at most every 300 s (a station's elevation changes by ~1.25° in that
+/// time; a pass lasts hours) and bisecting each crossing to 1 ms. No allocation after
+/// construction.
+class StationPasses {
+ public:
+  /// No geometry modelled: every station sees the spacecraft at every time.
+  StationPasses() = default;
+  /// Throws std::invalid_argument for more than max_downlink_windows windows.
+  StationPasses(const DsnGeometry& geometry, std::span<const DownlinkWindow> windows,
+                double min_elevation_rad);
+
+  bool modelled() const { return modelled_; }
+  /// Stations that see the asteroid at t (all when not modelled).
+  StationMask visible(double t_s) const;
+  /// Time within [t0, t1) during which at least one of `stations` sees it, s.
+  double visible_time_s(StationMask stations, double t0_s, double t1_s) const;
+  /// The first time in [t0, t1) at which one of `stations` sees it, or nullopt.
+  std::optional<double> first_visible_s(StationMask stations, double t0_s, double t1_s) const;
+
+ private:
+  struct Pass {
+    double start_s = 0.0;  ///< inclusive
+    double end_s = 0.0;    ///< exclusive
+  };
+  // A window no longer than a period (24 h) holds at most two passes of one station.
+  static constexpr int max_passes = 2 * max_downlink_windows;
+  bool modelled_ = false;
+  std::array<int, dsn_station_count> count_{};
+  std::array<std::array<Pass, max_passes>, dsn_station_count> passes_{};
+};
+
 class DsnSchedule {
  public:
   /// Throws std::invalid_argument unless 0 < duration ≤ period, first end ≥ duration and
@@ -169,12 +209,11 @@ class DsnSchedule {
 
   /// The window (available or dropped) containing t, or nullopt.
   std::optional<int> window_index_at(double t_s) const;
-  /// Stations serving t (0 outside windows and in dropped windows).
+  /// Stations serving t that see the spacecraft (0 outside windows and in dropped windows).
   StationMask stations_at(double t_s) const;
   bool link_available(double t_s) const { return stations_at(t_s) != 0; }
-  /// Start of the first available window starting after t (when t is outside every available
-  /// window), or nullopt.
-  std::optional<double> next_window_start_s(double t_s) const;
+  /// The first time at or after t at which a link is available, or nullopt.
+  std::optional<double> next_link_s(double t_s) const;
   /// Sec. II.G, see above.
   double ground_station_indicator(double t_s) const;
   /// Time within [t0, t1) covered by available windows, s (the link time of a downlink step).
@@ -183,8 +222,13 @@ class DsnSchedule {
   /// Removes `stations` from every window overlapping [t0, t1); returns how many windows became
   /// unavailable. Throws std::invalid_argument unless t0 < t1.
   int apply_outage(StationMask stations, double t0_s, double t1_s);
-  /// Puts every window back as prescribed.
+  /// Puts every window back as prescribed (less the stations that never see the spacecraft in
+  /// it, when passes are set).
   void restore();
+  /// From now on a window serves only the stations that see the spacecraft during it (a window
+  /// none of whose stations rises is dropped), and a link at t needs one of them to see it at t.
+  void set_passes(const StationPasses& passes);
+  const StationPasses& passes() const { return passes_; }
   /// Replaces the windows by `windows` (a schedule received from the ground, e.g. /ground/
   /// schedule: dropped windows have no station). restore() puts the prescribed ones back. Throws
   /// std::invalid_argument for more than max_downlink_windows, a window with end <= start, or
@@ -192,7 +236,10 @@ class DsnSchedule {
   void set_windows(std::span<const DownlinkWindow> windows);
 
  private:
+  void drop_invisible_stations();
+
   DsnScheduleParameters parameters_;
+  StationPasses passes_;
   std::size_t count_ = 0;
   std::array<DownlinkWindow, max_downlink_windows> windows_{};
 };

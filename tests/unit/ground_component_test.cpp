@@ -28,6 +28,7 @@ namespace sb = corvus::sim::small_body;
 namespace msg = corvus::msg;
 
 constexpr sb::StationMask kMadrid = sb::station_bit(sb::DsnStationId::madrid);
+constexpr sb::StationMask kGoldstone = sb::station_bit(sb::DsnStationId::goldstone);
 
 // Window n (1, 2, ...) of the prescribed schedule: [n·86400 − 10000, n·86400) s (dsn.hpp).
 double window_start_s(int n) {
@@ -53,14 +54,32 @@ std::vector<sb::DownlinkWindow> published(const SmallBodyGroundComponent& g) {
   return corvus::graph::schedule_windows(g.schedule());
 }
 
+// The stations that see the asteroid at or above the scenario's mask at some minute of [t0, t1),
+// by direct evaluation of the geometry (not the pass finder of dsn.hpp).
+sb::StationMask rising_in(const corvus::sim::SmallBodyScenario& scenario, double t0, double t1) {
+  const sb::DsnGeometry geometry(
+      sb::AsteroidOrbit(scenario.asteroid_orbit, scenario.sun_mu_m3_s2),
+      sb::AsteroidOrbit{sb::earth_orbit_elements()}, scenario.epoch_utc);
+  sb::StationMask seen = 0;
+  for (double t = t0; t < t1; t += 60.0)
+    for (int i = 0; i < sb::dsn_station_count; ++i) {
+      const auto id = static_cast<sb::DsnStationId>(i);
+      if (geometry.station_elevation_rad(id, t, Eigen::Vector3d::Zero()) >=
+          scenario.dsn_min_elevation_rad)
+        seen |= sb::station_bit(id);
+    }
+  return seen;
+}
+
 // The prescribed windows that start before the horizon plus the indicator's 24 h, each without
-// the stations of every outage it overlaps.
+// the stations that never rise in it and those of every outage it overlaps.
 std::vector<sb::DownlinkWindow> prescribed_less(const corvus::sim::SmallBodyScenario& scenario,
                                                 std::span<const corvus::sim::DsnOutage> outages) {
   const sb::DsnSchedule prescribed(scenario.dsn_schedule);
   std::vector<sb::DownlinkWindow> out;
   for (sb::DownlinkWindow w : prescribed.windows()) {
     if (w.start_s >= scenario.horizon_s + sb::ground_station_indicator_horizon_s) continue;
+    w.stations = static_cast<sb::StationMask>(w.stations & rising_in(scenario, w.start_s, w.end_s));
     for (const corvus::sim::DsnOutage& o : outages)
       if (w.start_s < o.end_s && o.start_s < w.end_s)
         w.stations = static_cast<sb::StationMask>(w.stations & ~o.stations);
@@ -113,11 +132,13 @@ TEST(SmallBodyGround, FirstRevisionIsThePrescribedScheduleLessTheScriptedOutage)
   const std::vector<sb::DownlinkWindow> w = published(g);
   expect_same_windows(w, prescribed_less(setup.scenario, {&madrid, 1}), "prescribed less Madrid");
   ASSERT_GE(w.size(), 4u);
-  EXPECT_EQ(w[0].stations, sb::all_dsn_stations);
-  EXPECT_EQ(w[1].stations, sb::all_dsn_stations & ~kMadrid);
-  EXPECT_EQ(w[2].stations, sb::all_dsn_stations);
+  // Canberra never rises in the first week's windows (the asteroid is ~23° north and overhead
+  // near Goldstone's midnight, dsn.hpp): Goldstone and Madrid serve them.
+  EXPECT_EQ(w[0].stations, kGoldstone | kMadrid);
+  EXPECT_EQ(w[1].stations, kGoldstone);
+  EXPECT_EQ(w[2].stations, kGoldstone | kMadrid);
   expect_same_windows(w, sim_windows(setup.scenario, {&madrid, 1}, w.size()), "the sim's");
-  EXPECT_EQ(g.schedule().windows()[1].station().to_string(), "Canberra,Goldstone");
+  EXPECT_EQ(g.schedule().windows()[1].station().to_string(), "Goldstone");
 
   // The scripted outage as /ground/outage announces it.
   ASSERT_EQ(g.scripted_outages().size(), 1u);
@@ -164,7 +185,7 @@ TEST(SmallBodyGround, OutageDropsTheThirdWindowAndCancellationRestoresIt) {
   ASSERT_GE(w.size(), 4u);
   EXPECT_FALSE(w[2].available());
   EXPECT_EQ(w[2].start_s, window_start_s(3));
-  EXPECT_EQ(w[3].stations, sb::all_dsn_stations);
+  EXPECT_EQ(w[3].stations, kGoldstone | kMadrid);
   EXPECT_EQ(w[3].start_s, window_start_s(4));
   const std::vector<corvus::sim::DsnOutage> both = {madrid, third};
   expect_same_windows(w, prescribed_less(setup.scenario, both), "prescribed less both");
@@ -182,7 +203,7 @@ TEST(SmallBodyGround, OutageDropsTheThirdWindowAndCancellationRestoresIt) {
   EXPECT_EQ(g.revision(), 3u);
   EXPECT_EQ(g.schedule().outages_applied(), 1u);
   w = published(g);
-  EXPECT_EQ(w[2].stations, sb::all_dsn_stations);
+  EXPECT_EQ(w[2].stations, kGoldstone | kMadrid);
   expect_same_windows(w, prescribed_less(setup.scenario, {&madrid, 1}), "after the cancellation");
   expect_same_windows(w, sim_windows(setup.scenario, {&madrid, 1}, w.size()),
                       "the sim's, after the cancellation");
@@ -191,6 +212,31 @@ TEST(SmallBodyGround, OutageDropsTheThirdWindowAndCancellationRestoresIt) {
   EXPECT_FALSE(g.on_outage(cancel, log));
   EXPECT_EQ(g.revision(), 3u);
   EXPECT_EQ(log.rejected(), 0u);
+}
+
+// /ground/schedule sees the sky: an outage of Goldstone and Madrid over window 5 leaves it only
+// Canberra, below its horizon all window long (rising_in), so the ground publishes it dropped.
+TEST(SmallBodyGround, AWindowLeftOnlyToAStationBelowItsHorizonIsPublishedDropped) {
+  const corvus::policy::SmallBodySetup setup = default_setup();
+  SmallBodyGroundComponent g(setup, {});
+  corvus::graph::NodeLog log("ground_component_test", "ground");
+  ASSERT_EQ(rising_in(setup.scenario, window_start_s(5), window_end_s(5)) &
+                sb::station_bit(sb::DsnStationId::canberra),
+            0);
+  EXPECT_TRUE(g.on_outage(outage(3, "goldstone", window_start_s(5), window_end_s(5)), log));
+  std::vector<sb::DownlinkWindow> w = published(g);
+  ASSERT_GE(w.size(), 6u);
+  EXPECT_EQ(w[4].stations, kMadrid);  // Madrid still rises in it
+  EXPECT_TRUE(g.on_outage(outage(4, "madrid", window_start_s(5), window_end_s(5)), log));
+  w = published(g);
+  EXPECT_FALSE(w[4].available());
+  EXPECT_EQ(g.schedule().windows()[4].station().to_string(), "");
+  const std::vector<corvus::sim::DsnOutage> both = {
+      {kGoldstone, window_start_s(5), window_end_s(5)}, {kMadrid, window_start_s(5), window_end_s(5)}};
+  expect_same_windows(w, prescribed_less(setup.scenario, both), "prescribed less both");
+  expect_same_windows(w, sim_windows(setup.scenario, both, w.size()), "the sim's");
+  EXPECT_EQ(g.revision_line(), "schedule revision 2: " + std::to_string(w.size()) +
+                                   " window(s), 1 dropped, 2 outage(s) in force");
 }
 
 TEST(SmallBodyGround, MalformedOutageIsRefusedWithItsReasonAndChangesNothing) {

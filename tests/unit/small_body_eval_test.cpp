@@ -132,7 +132,9 @@ TEST(SmallBodyEvalOutage, RemovingTheThirdWindowStopsItsDownlinkLosesNothingAndW
     EXPECT_EQ(w.window, k);
     EXPECT_DOUBLE_EQ(w.start_s, window_start(k));
     EXPECT_DOUBLE_EQ(w.end_s, window_end(k));
-    EXPECT_EQ(w.stations, sim::small_body::all_dsn_stations);
+    // Canberra never rises in the first week's windows (ground_component_test's direct check).
+    EXPECT_EQ(w.stations, sim::small_body::all_dsn_stations &
+                              ~sim::small_body::station_bit(sim::small_body::DsnStationId::canberra));
     EXPECT_TRUE(w.reached && w.completed) << k;
     // The bracketing boundaries: at most one step (≤ 4000 s) outside the window.
     EXPECT_LE(w.before_s, w.start_s);
@@ -160,7 +162,7 @@ TEST(SmallBodyEvalOutage, RemovingTheThirdWindowStopsItsDownlinkLosesNothingAndW
     EXPECT_GE(w3.stored_bits_after, w3.stored_bits_before) << m.seed;  // nothing lost
     EXPECT_GT(w3.stored_bits_before, 0);
     // Downlink resumes in window 4 and carries what window 3 could not.
-    EXPECT_EQ(window(m, 4).stations, sim::small_body::all_dsn_stations);
+    EXPECT_EQ(window(m, 4).stations, window(n, 4).stations);
     EXPECT_GT(window(m, 4).downlinked_bits, 0) << m.seed;
     EXPECT_GE(window(m, 4).stored_bits_before, w3.stored_bits_after);
   }
@@ -226,6 +228,53 @@ TEST(SmallBodyEvalOutage, RemovingTheThirdWindowStopsItsDownlinkLosesNothingAndW
             std::string::npos)
       << summary;
   EXPECT_NE(summary.find("downlink windows"), std::string::npos);
+}
+
+// Downlink availability sees the sky (dsn.hpp StationPasses). In the first week Canberra never
+// rises during a window; an outage of Goldstone and Madrid over window 5 leaves it only Canberra:
+// the window is dropped (no link, indicator 0) instead of "available" through a station below its
+// horizon, and the baseline, which downlinks on the indicator, does not try. With Goldstone alone
+// out, Madrid serves window 5 until it sets; after that the indicator is below 1 and no bit goes
+// down, so no downlink decision lands after the set for nothing.
+TEST(SmallBodyEvalOutage, AWindowLeftToAStationBelowItsHorizonIsNotAvailable) {
+  SmallBodyEnv env = make_env();
+  auto baseline = policy::make_small_body_baseline_policy();
+  namespace sb = sim::small_body;
+  const sb::StationMask goldstone = sb::station_bit(sb::DsnStationId::goldstone);
+  const sb::StationMask madrid = sb::station_bit(sb::DsnStationId::madrid);
+  const sim::DsnOutage two{static_cast<sb::StationMask>(goldstone | madrid), window_start(5),
+                           window_end(5)};
+  const policy::SmallBodyEvalResult r =
+      policy::evaluate_small_body(env, *baseline, 1, kSeed, std::span(&two, 1));
+  const policy::SmallBodyEpisodeMetrics& m = r.episodes.at(0);
+  ASSERT_FALSE(m.failed);
+  const SmallBodyWindowMetrics& w5 = window(m, 5);
+  EXPECT_EQ(w5.stations, 0);
+  EXPECT_TRUE(w5.reached && w5.completed);
+  EXPECT_EQ(w5.downlinked_bits, 0);
+  EXPECT_EQ(w5.downlink_decisions, 0);
+  EXPECT_GT(window(m, 6).downlinked_bits, 0);
+
+  // Goldstone alone: Madrid's link time in window 5 is all the window gives.
+  const sim::DsnOutage one{goldstone, window_start(5), window_end(5)};
+  env.set_outages(std::span(&one, 1));
+  baseline->begin_episode(kSeed);
+  env.reset(kSeed);
+  std::array<double, sb::small_body_action_count> storage{};
+  const std::span<double> preference(storage.data(), static_cast<std::size_t>(env.action_count()));
+  const double madrid_link_s = env.sim().schedule().link_time_s(window_start(5), window_end(5));
+  EXPECT_GT(madrid_link_s, 1000.0);
+  EXPECT_LT(madrid_link_s, 9000.0);
+  double link_in_5 = 0.0;
+  while (!env.done()) {
+    const double t0 = env.sim().time_s();
+    const double indicator = env.sim().telemetry().ground_station_indicator;
+    if (t0 >= window_start(5) && t0 < window_end(5))
+      EXPECT_EQ(indicator == 1.0, env.sim().schedule().link_available(t0)) << t0;
+    env.step(baseline->act(env, preference), preference);
+    if (t0 >= window_start(5) - 4000.0 && t0 < window_end(5)) link_in_5 += env.sim().telemetry().link_time_s;
+  }
+  EXPECT_LE(link_in_5, madrid_link_s + 1e-6);
 }
 
 // ======================================================================== Sec. IV.F, Fig. 16

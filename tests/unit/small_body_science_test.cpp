@@ -782,6 +782,159 @@ TEST(DsnGeometry, StationElevationsFollowTheHourAngleOfTheOppositionAsteroid) {
   EXPECT_EQ(geometry.visible_stations(0.0, sc), station_bit(DsnStationId::goldstone));
 }
 
+// The schedule seeing the sky: each station's passes over the windows (dsn.hpp StationPasses).
+DsnSchedule schedule_with_passes(const DsnGeometry& geometry) {
+  DsnSchedule schedule;
+  schedule.set_passes(StationPasses(geometry, schedule.windows(), 10.0 * kDeg));
+  return schedule;
+}
+
+TEST(StationPasses, AgreeWithTheStationsElevationsAtEveryMinuteOfTheFirstWeek) {
+  const DsnGeometry geometry;
+  const DsnSchedule schedule;
+  const StationPasses passes(geometry, schedule.windows(), 10.0 * kDeg);
+  const Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  int minutes = 0;
+  for (int k = 0; k < 7; ++k) {
+    const DownlinkWindow& w = schedule.windows()[k];
+    std::array<double, dsn_station_count> seen_s{};
+    double union_s = 0.0;
+    for (double t = w.start_s + 30.0; t < w.end_s; t += 60.0, ++minutes) {
+      StationMask direct = 0;
+      for (int i = 0; i < dsn_station_count; ++i) {
+        const auto id = static_cast<DsnStationId>(i);
+        const double el = geometry.station_elevation_rad(id, t, centre);
+        if (el >= 10.0 * kDeg) {
+          direct |= station_bit(id);
+          seen_s[i] += 60.0;
+        }
+        if (std::abs(el - 10.0 * kDeg) > 1e-5)  // not within a millisecond of a crossing
+          EXPECT_EQ((passes.visible(t) & station_bit(id)) != 0, el >= 10.0 * kDeg)
+              << dsn_station(id).name << " at t = " << t;
+      }
+      if (direct != 0) union_s += 60.0;
+    }
+    // Time in view, by minute counts (each minute sample stands for its minute: ±1 minute a
+    // crossing).
+    for (int i = 0; i < dsn_station_count; ++i)
+      EXPECT_NEAR(passes.visible_time_s(station_bit(static_cast<DsnStationId>(i)), w.start_s,
+                                        w.end_s),
+                  seen_s[i], 120.0)
+          << "window " << k + 1 << ", " << dsn_stations[i].name;
+    EXPECT_NEAR(passes.visible_time_s(all_dsn_stations, w.start_s, w.end_s), union_s, 120.0);
+  }
+  EXPECT_EQ(minutes, 7 * 167);  // 30 s, 90 s, … 9990 s into each window
+  // Not modelled: every station always.
+  const StationPasses none;
+  EXPECT_EQ(none.visible(123.0), all_dsn_stations);
+  EXPECT_DOUBLE_EQ(none.visible_time_s(station_bit(DsnStationId::madrid), 10.0, 70.0), 60.0);
+}
+
+TEST(StationPasses, FollowTheHandHourAngleModelWhereItIsClearOfTheMask) {
+  // The hour-angle model of DsnGeometry.StationElevations… (declination 23.13°, overhead at
+  // −116.95° at the epoch): over the week the asteroid's geocentric drift (~0.45°/day) moves it by
+  // up to ~3° of hour angle, so only times 5° clear of the mask are compared.
+  const DsnGeometry geometry;
+  const DsnSchedule schedule;
+  const StationPasses passes(geometry, schedule.windows(), 10.0 * kDeg);
+  const double delta = std::asin(std::sin(ecliptic_obliquity_j2000_rad) * std::sin(98.98 * kDeg));
+  int compared = 0;
+  for (int k = 0; k < 7; ++k) {
+    const DownlinkWindow& w = schedule.windows()[k];
+    for (double t = w.start_s; t < w.end_s; t += 300.0)
+      for (int i = 0; i < dsn_station_count; ++i) {
+        const auto id = static_cast<DsnStationId>(i);
+        const GeodeticLocation& site = dsn_station(id).location;
+        const double hour_angle = site.longitude_rad + 116.95 * kDeg + 360.9856 * kDeg * t / kDay;
+        const double hand = std::asin(std::sin(site.latitude_rad) * std::sin(delta) +
+                                      std::cos(site.latitude_rad) * std::cos(delta) *
+                                          std::cos(hour_angle));
+        if (std::abs(hand - 10.0 * kDeg) < 5.0 * kDeg) continue;
+        ++compared;
+        EXPECT_EQ((passes.visible(t) & station_bit(id)) != 0, hand > 10.0 * kDeg)
+            << dsn_station(id).name << " at t = " << t;
+      }
+  }
+  EXPECT_GT(compared, 7 * 3 * 20);
+}
+
+TEST(DsnSchedule, AWindowWhoseStationsAllStayBelowTheirHorizonIsDropped) {
+  // In the first week Canberra never rises during a window (the asteroid, 23° north, transits
+  // near Goldstone's midnight): an outage of Goldstone and Madrid over window 5 leaves it only
+  // Canberra, which cannot hear the spacecraft. The window must not count as available.
+  const DsnGeometry geometry;
+  const double s5 = 5.0 * kDay - kWindow, e5 = 5.0 * kDay;
+  const StationMask goldstone_madrid =
+      station_bit(DsnStationId::goldstone) | station_bit(DsnStationId::madrid);
+  for (double t = s5; t < e5; t += 60.0)
+    ASSERT_LT(geometry.station_elevation_rad(DsnStationId::canberra, t, Eigen::Vector3d::Zero()),
+              10.0 * kDeg)
+        << t;
+
+  // Before: the schedule alone kept the window through Canberra, and the policy downlinked into
+  // nothing.
+  DsnSchedule blind;
+  EXPECT_EQ(blind.apply_outage(goldstone_madrid, s5, e5), 0);
+  EXPECT_EQ(blind.ground_station_indicator(s5 + 100.0), 1.0);
+
+  DsnSchedule schedule = schedule_with_passes(geometry);
+  EXPECT_EQ(schedule.windows()[4].stations, goldstone_madrid);  // Canberra never rises in it
+  EXPECT_EQ(schedule.apply_outage(goldstone_madrid, s5, e5), 1);
+  EXPECT_FALSE(schedule.windows()[4].available());
+  EXPECT_EQ(schedule.stations_at(s5 + 100.0), 0);
+  EXPECT_EQ(schedule.ground_station_indicator(s5 + 100.0), 0.0);  // a removed window (Sec. IV.D)
+  EXPECT_EQ(schedule.link_time_s(s5, e5), 0.0);
+  // Before window 5 the next link is window 6's, more than a day away: 0; after it, the indicator
+  // counts down to window 6.
+  EXPECT_EQ(schedule.ground_station_indicator(s5 - 1000.0), 0.0);
+  EXPECT_GT(blind.ground_station_indicator(s5 - 1000.0), 0.98);
+  const double t = e5 + 1000.0;
+  EXPECT_NEAR(schedule.ground_station_indicator(t), 1.0 - (6.0 * kDay - kWindow - t) / kDay,
+              1e-12);
+  // restore() puts window 5 back with the stations that see it.
+  schedule.restore();
+  EXPECT_EQ(schedule.windows()[4].stations, goldstone_madrid);
+}
+
+TEST(DsnSchedule, WithGoldstoneOutMadridServesTheWindowUntilItSets) {
+  const DsnGeometry geometry;
+  const double s5 = 5.0 * kDay - kWindow, e5 = 5.0 * kDay;
+  // Madrid's set in window 5, by direct evaluation second by second.
+  double madrid_sets = e5;
+  for (double t = s5; t < e5; t += 1.0)
+    if (geometry.station_elevation_rad(DsnStationId::madrid, t, Eigen::Vector3d::Zero()) <
+        10.0 * kDeg) {
+      madrid_sets = t;
+      break;
+    }
+  ASSERT_GT(madrid_sets, s5 + 600.0);
+  ASSERT_LT(madrid_sets, e5 - 600.0);
+
+  DsnSchedule schedule = schedule_with_passes(geometry);
+  EXPECT_EQ(schedule.apply_outage(station_bit(DsnStationId::goldstone), s5, e5), 0);
+  EXPECT_EQ(schedule.windows()[4].stations, station_bit(DsnStationId::madrid));
+  EXPECT_NEAR(schedule.link_time_s(s5, e5), madrid_sets - s5, 1.0);
+  EXPECT_EQ(schedule.stations_at(madrid_sets - 2.0), station_bit(DsnStationId::madrid));
+  EXPECT_EQ(schedule.ground_station_indicator(madrid_sets - 2.0), 1.0);
+  // Once Madrid sets no station of the window sees the spacecraft: no link, and the indicator
+  // counts down to the next link, window 6's start (Goldstone sees it then).
+  const double t = madrid_sets + 100.0;
+  EXPECT_FALSE(schedule.link_available(t));
+  EXPECT_NEAR(schedule.ground_station_indicator(t), 1.0 - (6.0 * kDay - kWindow - t) / kDay, 1e-9);
+  ASSERT_TRUE(schedule.next_link_s(t).has_value());
+  EXPECT_DOUBLE_EQ(*schedule.next_link_s(t), 6.0 * kDay - kWindow);
+}
+
+TEST(DsnSchedule, TheIndicatorWithPassesDoesNotAllocate) {
+  const DsnSchedule schedule = schedule_with_passes(DsnGeometry{});
+  double sum = 0.0;
+  const std::uint64_t before = heap_allocation_count();
+  for (int i = 0; i < 1000; ++i)
+    sum += schedule.ground_station_indicator(600.0 * i) + schedule.link_time_s(600.0 * i, 600.0 * i + 600.0);
+  EXPECT_EQ(heap_allocation_count() - before, 0u);
+  EXPECT_GT(sum, 0.0);
+}
+
 // ======================================================================== modes and Table 4
 
 TEST(ModeTable, Table4AsThePaperPrintsIt) {
