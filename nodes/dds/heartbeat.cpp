@@ -162,7 +162,9 @@ void HeartbeatMonitor::on_heartbeat(const msg::Heartbeat& hb, const fdds::Sample
     std::lock_guard lock(state_mutex_);
     const std::string name = hb.node().to_string();
     instance_to_node_[key_of(info.instance_handle)] = name;
-    writer_to_node_[key_of(info.publication_handle)] = name;
+    const HandleKey writer = key_of(info.publication_handle);
+    writer_to_node_[writer] = name;
+    current_writer_[name] = writer;
     auto [it, inserted] = nodes_.try_emplace(name);
     NodeHealth& h = it->second;
     const auto now = std::chrono::steady_clock::now();
@@ -241,12 +243,27 @@ void HeartbeatMonitor::on_deadline_missed(const fdds::RequestedDeadlineMissedSta
 void HeartbeatMonitor::on_liveliness_changed(const fdds::LivelinessChangedStatus& s) {
   // A writer that stopped asserting liveliness (not_alive grows) or vanished (alive shrinks).
   if (s.not_alive_count_change <= 0 && s.alive_count_change >= 0) return;
+  // Only the writer a node speaks through now counts: the lease of a previous process under the
+  // same name (a respawn already heard from) can end after its successor's first heartbeat.
+  // And, as for a deadline, a loss reported while the writer's heartbeats still arrive (within
+  // half a deadline of the last one; a lease ends a whole lease after it) is not one: seen once
+  // under load, at the end of a mission 8 s after a SIGSTOPped node had resumed.
+  const auto deadline = resolve_qos(QosKind::heartbeat, options_.qos).deadline;
   std::optional<std::string> name;
   {
     std::lock_guard lock(state_mutex_);
-    if (auto it = writer_to_node_.find(key_of(s.last_publication_handle));
-        it != writer_to_node_.end()) {
-      name = it->second;
+    const HandleKey writer = key_of(s.last_publication_handle);
+    if (auto it = writer_to_node_.find(writer); it != writer_to_node_.end()) {
+      // A writer that vanished (deleted: alive shrinks, not_alive does not grow) is gone for good;
+      // only an expired lease is checked against the heartbeats, and not after NODE_STOPPING.
+      const auto n = nodes_.find(it->second);
+      const bool lease_expired = s.not_alive_count_change > 0;
+      const bool heard_in_time = lease_expired && n != nodes_.end() &&
+                                 n->second.state != msg::NODE_STOPPING && deadline.count() > 0 &&
+                                 std::chrono::steady_clock::now() - n->second.last_heartbeat <
+                                     deadline / 2;
+      if (current_writer_[it->second] != writer) writer_to_node_.erase(it);
+      else if (!heard_in_time) name = it->second;
     }
   }
   if (name) mark_dead(&*name, NodeHealth::Reason::liveliness_lost);

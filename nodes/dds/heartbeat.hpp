@@ -124,6 +124,7 @@ class HeartbeatMonitor {
   std::map<std::string, NodeHealth, std::less<>> nodes_;
   std::map<HandleKey, std::string> instance_to_node_;
   std::map<HandleKey, std::string> writer_to_node_;
+  std::map<std::string, HandleKey, std::less<>> current_writer_;  // the writer last heard from
   std::mutex callback_mutex_;  // serialises on_change calls
   // Last member: created after the state above, destroyed first (no callback into freed state).
   Reader<msg::HeartbeatPubSubType> reader_;

@@ -188,15 +188,21 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
   const auto seconds_since = [](steady_clock::time_point t) {
     return std::chrono::duration<double>(steady_clock::now() - t).count();
   };
-  // Waits up to `grace` for the observed stream the mission books the step that ended at k on.
-  const auto await_observed = [&](std::int64_t k, std::chrono::nanoseconds grace) {
+  // Waits up to `grace` for the observed stream the mission books the step that ended at k on,
+  // and with `deciding` for what it books the decision of k with (the policy's request).
+  const auto await_observed = [&](std::int64_t k, std::chrono::nanoseconds grace,
+                                  bool deciding = false) {
     const auto until = steady_clock::now() + grace;
     drain_observed_all();
-    if constexpr (requires { m.awaiting(k); }) {
-      while (m.awaiting(k) && !dds::shutdown_requested() && steady_clock::now() < until) {
-        wake.wait(std::chrono::milliseconds(5));
-        drain_observed_all();
-      }
+    const auto waiting = [&] {
+      bool w = false;
+      if constexpr (requires { m.awaiting(k); }) w = m.awaiting(k);
+      if constexpr (requires { m.awaiting_decision(k); }) w = w || (deciding && m.awaiting_decision(k));
+      return w;
+    };
+    while (waiting() && !dds::shutdown_requested() && steady_clock::now() < until) {
+      wake.wait(std::chrono::milliseconds(5));
+      drain_observed_all();
     }
   };
   const auto received = [&](std::int64_t k, steady_clock::time_point published) {
@@ -269,8 +275,10 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
         continue;
       }
       received(k, published);
-      await_observed(k, config_msg.safe_mode() ? std::chrono::milliseconds(0)
-                                               : std::chrono::milliseconds(200));
+      await_observed(k,
+                     config_msg.safe_mode() ? std::chrono::milliseconds(0)
+                                            : std::chrono::milliseconds(200),
+                     true);
       drain_latched_all();
       m.fly(&config_msg);
     }
@@ -292,7 +300,8 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
                             ? std::chrono::nanoseconds(0)
                             : std::clamp<std::chrono::nanoseconds>(
                                   std::chrono::duration_cast<std::chrono::nanoseconds>(left),
-                                  std::chrono::nanoseconds(0), std::chrono::milliseconds(200)));
+                                  std::chrono::nanoseconds(0), std::chrono::milliseconds(200)),
+                     true);
       drain_latched_all();
       m.fly(&config_msg);
       flown = true;

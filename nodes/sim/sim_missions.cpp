@@ -107,6 +107,7 @@ EpisodeSummary SmallBodySimMission::finish_episode() {
   result.shield_enabled = shield_enabled();
   for (int i = 0; i < rules_.state_count(); ++i) result.rule_names.push_back(rules_.state_name(i));
   result.action_names = policy::small_body_action_names(setup().mdp.navigation_action);
+  metrics_->update_window_stations(world().schedule().windows());
   result.episodes.push_back(metrics_->finish(world().trajectory_hash()));
   return {policy::small_body_eval_json(result), result.episodes.front().episode_return,
           world().trajectory_hash()};

@@ -65,6 +65,10 @@ class SmallBodySimMission : public SmallBodySimComponent {
   /// The step that ended at boundary k is booked on navigation's estimate of k: true while it
   /// has not come (a live navigation publishes it before the configuration of k).
   bool awaiting(std::int64_t k) const { return estimate_step_ < k; }
+  /// The decision of step k is booked with the policy's probabilities of k: true while its
+  /// /policy/request has not come (the policy publishes it before the configuration of k is made,
+  /// but on another writer, so it can arrive after the configuration).
+  bool awaiting_decision(std::int64_t k) const { return request_step_ < k; }
 
   void reset(std::uint64_t seed);
   void fly(const msg::FswConfig* config);

@@ -146,6 +146,9 @@ class SmallBodyMetricsAccumulator {
   /// before `horizon_s`. Call before the first step.
   void track_downlink_windows(std::span<const sim::small_body::DownlinkWindow> schedule,
                               double horizon_s);
+  /// The stations of each tracked window from `schedule` (the same windows, as flown once every
+  /// outage is in: the graph's ground revises its schedule mid-episode).
+  void update_window_stations(std::span<const sim::small_body::DownlinkWindow> schedule);
   /// Keeps the Sec. IV.F bins.
   void track_covariance_bins();
   /// The decision at the current boundary, before its step: the action the policy chose, its

@@ -90,6 +90,13 @@ void SmallBodyMetricsAccumulator::track_downlink_windows(
   }
 }
 
+void SmallBodyMetricsAccumulator::update_window_stations(
+    std::span<const sim::small_body::DownlinkWindow> schedule) {
+  for (SmallBodyWindowMetrics& m : m_.downlink_windows)
+    for (const sim::small_body::DownlinkWindow& w : schedule)
+      if (w.start_s == m.start_s && w.end_s == m.end_s) m.stations = w.stations;
+}
+
 void SmallBodyMetricsAccumulator::track_covariance_bins() {
   m_.covariance_bins.assign(small_body_covariance_bin_count, SmallBodyCovarianceBin{});
   for (auto& b : m_.covariance_bins) b.requested.assign(m_.action_counts.size(), 0);

@@ -64,6 +64,7 @@ constexpr int kLateJoinerDomain = 228;
 constexpr int kNavDrillDomain = 229;
 constexpr int kPacedDomain = 231;
 constexpr int kLongMissionDomain = 153;
+constexpr int kWholeSummaryDomain = 183;
 constexpr std::uint64_t kSeed = 1000;  // the launch files' seed
 constexpr int kDownlink = 10;          // Sec. II.H: action 10, downlink
 
@@ -88,6 +89,56 @@ policy::SmallBodyEpisodeMetrics in_process(const std::vector<std::string>& sets,
   env.set_outages(outages);
   auto p = policy::make_small_body_network_policy(kPolicy, env);
   return policy::run_small_body_episode(env, *p, kSeed);
+}
+
+// `corvus eval --json` of the same mission: every field of the summary the graph must match.
+nlohmann::json in_process_json(const std::vector<std::string>& sets,
+                               const std::vector<corvus::sim::DsnOutage>& outages) {
+  const policy::SmallBodySetup setup = policy::load_small_body_setup("", sets);
+  policy::SmallBodyEnv env(setup, corvus::shield::Shield::embedded("small_body"), {});
+  auto p = policy::make_small_body_network_policy(kPolicy, env);
+  return nlohmann::json::parse(
+      policy::small_body_eval_json(policy::evaluate_small_body(env, *p, 1, kSeed, outages)));
+}
+
+// Every leaf of `expected` equals the same leaf of `actual` and neither has a key the other lacks,
+// but for the named top-level keys: `graph` (the graph runner's own record: wall times, deadline
+// statistics) and `outages` (the sim flies the ground's schedule and is not told the outages
+// behind it; the windows' stations carry their effect).
+void expect_same_json(const nlohmann::json& actual, const nlohmann::json& expected,
+                      const std::string& path, int& differences) {
+  if (actual.type() != expected.type() || (!actual.is_object() && !actual.is_array())) {
+    if (actual != expected) {
+      if (++differences <= 20)
+        ADD_FAILURE() << path << ": graph " << actual.dump() << ", in process " << expected.dump();
+    }
+    return;
+  }
+  if (actual.is_array()) {
+    if (actual.size() != expected.size()) {
+      ++differences;
+      ADD_FAILURE() << path << ": graph has " << actual.size() << " elements, in process "
+                    << expected.size();
+      return;
+    }
+    for (std::size_t i = 0; i < actual.size(); ++i)
+      expect_same_json(actual[i], expected[i], path + "[" + std::to_string(i) + "]", differences);
+    return;
+  }
+  for (auto it = expected.begin(); it != expected.end(); ++it) {
+    if (path.empty() && (it.key() == "graph" || it.key() == "outages")) continue;
+    if (!actual.contains(it.key())) {
+      ++differences;
+      ADD_FAILURE() << path << "." << it.key() << ": missing in the graph's summary";
+      continue;
+    }
+    expect_same_json(actual.at(it.key()), it.value(), path + "." + it.key(), differences);
+  }
+  for (auto it = actual.begin(); it != actual.end(); ++it)
+    if (!(path.empty() && it.key() == "graph") && !expected.contains(it.key())) {
+      ++differences;
+      ADD_FAILURE() << path << "." << it.key() << ": not in the in-process summary";
+    }
 }
 
 corvus::sim::DsnOutage third_window_outage() {
@@ -143,6 +194,13 @@ void expect_same_mission(const Mission& m, const policy::SmallBodyEpisodeMetrics
   EXPECT_EQ(e.at("mean_position_error_m").get<double>(), ref.mean_position_error_m);
   EXPECT_EQ(m.summary.at("graph").at("configs_missing").get<int>(), 0);
   EXPECT_EQ(m.summary.at("graph").at("safe_mode_steps").get<int>(), 0);
+}
+
+void expect_same_summary(const Mission& m, const nlohmann::json& expected) {
+  ASSERT_TRUE(m.summary.is_object()) << m.output;
+  int differences = 0;
+  expect_same_json(m.summary, expected, "", differences);
+  EXPECT_EQ(differences, 0) << m.output;
 }
 
 // ---- bags through `corvus bag export` -----------------------------------------------------------
@@ -300,6 +358,20 @@ int recorded_station_mask(const Recording& r, int k) {
 }
 
 // ---- parity -------------------------------------------------------------------------------------
+
+// The whole summary, every field, three times over: the sim books a step's decision with that
+// step's /policy/request (it waits for it as for the estimate), so the per-window mean
+// probabilities cannot come from an earlier request when the configuration overtakes it.
+TEST(SmallBodyGraph, NominalSummaryEqualsEvalFieldByFieldEveryRun) {
+  const nlohmann::json expected = in_process_json({}, {});
+  for (int run = 0; run < 3; ++run) {
+    TempDir dir("corvus_sb_whole_");
+    const Mission m = launch(kSource / "launch_configs/small_body.yaml", dir, kWholeSummaryDomain);
+    SCOPED_TRACE("run " + std::to_string(run + 1));
+    ASSERT_EQ(m.exit_code, 0) << m.output;
+    expect_same_summary(m, expected);
+  }
+}
 
 TEST(SmallBodyGraph, EkfMissionMatchesTheInProcessRun) {
   TempDir dir("corvus_sb_ekf_");
@@ -460,6 +532,8 @@ TEST(SmallBodyGraph, OutageDrillDropsTheThirdWindowAndLosesNothing) {
   expect_same_mission(nominal, nominal_ref);
   expect_same_mission(outage, outage_ref);
   EXPECT_NE(nominal_ref.trajectory_hash, outage_ref.trajectory_hash);
+  expect_same_summary(nominal, in_process_json({}, {}));
+  expect_same_summary(outage, in_process_json({}, {third_window_outage()}));
 
   const Recording n = read_recording(nominal_bag, nominal_dir);
   const Recording o = read_recording(outage_bag, dir);
@@ -469,9 +543,10 @@ TEST(SmallBodyGraph, OutageDrillDropsTheThirdWindowAndLosesNothing) {
   EXPECT_EQ(static_cast<int>(o.science.rows.size()), outage_ref.steps + 1);
 
   // The schedule the policy flew on dropped the third window, and only it.
+  // (Canberra never rises in the first week's windows: Goldstone and Madrid, mask 6, serve them.)
   for (int k = 1; k <= 7; ++k) {
-    EXPECT_EQ(recorded_station_mask(n, k), 7) << "window " << k;
-    EXPECT_EQ(recorded_station_mask(o, k), k == 3 ? 0 : 7) << "window " << k;
+    EXPECT_EQ(recorded_station_mask(n, k), 6) << "window " << k;
+    EXPECT_EQ(recorded_station_mask(o, k), k == 3 ? 0 : 6) << "window " << k;
   }
 
   const WindowSeen n3 = window_seen(n, 3), o3 = window_seen(o, 3), o4 = window_seen(o, 4);
@@ -520,6 +595,7 @@ TEST(SmallBodyGraph, OutageAnnouncedBeforeTheGraphStartsIsFlown) {
 
   const Mission m = launch(kSource / "launch_configs/small_body.yaml", dir, kLateJoinerDomain);
   expect_same_mission(m, in_process({}, {third_window_outage()}));
+  expect_same_summary(m, in_process_json({}, {third_window_outage()}));
   EXPECT_NE(m.output.find("applied outage 4242 (all)"), std::string::npos) << m.output;
   const nlohmann::json& w3 = m.summary.at("episodes").at(0).at("downlink_windows").at(2);
   EXPECT_EQ(w3.at("downlinked_bits").get<double>(), 0.0);

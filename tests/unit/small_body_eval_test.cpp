@@ -269,10 +269,12 @@ TEST(SmallBodyEvalOutage, AWindowLeftToAStationBelowItsHorizonIsNotAvailable) {
   while (!env.done()) {
     const double t0 = env.sim().time_s();
     const double indicator = env.sim().telemetry().ground_station_indicator;
-    if (t0 >= window_start(5) && t0 < window_end(5))
+    if (t0 >= window_start(5) && t0 < window_end(5)) {
       EXPECT_EQ(indicator == 1.0, env.sim().schedule().link_available(t0)) << t0;
+    }
     env.step(baseline->act(env, preference), preference);
-    if (t0 >= window_start(5) - 4000.0 && t0 < window_end(5)) link_in_5 += env.sim().telemetry().link_time_s;
+    if (t0 >= window_start(5) - 4000.0 && t0 < window_end(5))
+      link_in_5 += env.sim().telemetry().link_time_s;
   }
   EXPECT_LE(link_in_5, madrid_link_s + 1e-6);
 }
