@@ -246,27 +246,34 @@ void HeartbeatMonitor::on_liveliness_changed(const fdds::LivelinessChangedStatus
   // Only the writer a node speaks through now counts: the lease of a previous process under the
   // same name (a respawn already heard from) can end after its successor's first heartbeat.
   // And, as for a deadline, a loss reported while the writer's heartbeats still arrive (within
-  // half a deadline of the last one; a lease ends a whole lease after it) is not one: seen once
-  // under load, at the end of a mission 8 s after a SIGSTOPped node had resumed.
+  // half a deadline of the last one) is not a hang: an expired lease then is spurious (seen once
+  // under load, 8 s after a SIGSTOPped node resumed), and a writer deleted then is a clean exit
+  // whose NODE_STOPPING sample is still on its way (the end of a mission: the node leaves as soon
+  // as the episode is done). A killed process's writer expires a whole lease after its last
+  // heartbeat.
   const auto deadline = resolve_qos(QosKind::heartbeat, options_.qos).deadline;
+  const bool lease_expired = s.not_alive_count_change > 0;
   std::optional<std::string> name;
+  NodeHealth::Reason reason = NodeHealth::Reason::liveliness_lost;
   {
     std::lock_guard lock(state_mutex_);
     const HandleKey writer = key_of(s.last_publication_handle);
     if (auto it = writer_to_node_.find(writer); it != writer_to_node_.end()) {
-      // A writer that vanished (deleted: alive shrinks, not_alive does not grow) is gone for good;
-      // only an expired lease is checked against the heartbeats, and not after NODE_STOPPING.
       const auto n = nodes_.find(it->second);
-      const bool lease_expired = s.not_alive_count_change > 0;
-      const bool heard_in_time = lease_expired && n != nodes_.end() &&
-                                 n->second.state != msg::NODE_STOPPING && deadline.count() > 0 &&
+      const bool heard_in_time = n != nodes_.end() && deadline.count() > 0 &&
                                  std::chrono::steady_clock::now() - n->second.last_heartbeat <
                                      deadline / 2;
-      if (current_writer_[it->second] != writer) writer_to_node_.erase(it);
-      else if (!heard_in_time) name = it->second;
+      if (current_writer_[it->second] != writer) {
+        writer_to_node_.erase(it);
+      } else if (!heard_in_time) {
+        name = it->second;
+      } else if (!lease_expired) {
+        name = it->second;
+        reason = NodeHealth::Reason::stopped;
+      }
     }
   }
-  if (name) mark_dead(&*name, NodeHealth::Reason::liveliness_lost);
+  if (name) mark_dead(&*name, reason);
 }
 
 std::optional<NodeHealth> HeartbeatMonitor::node(std::string_view name) const {
