@@ -132,7 +132,15 @@ HeartbeatMonitor::HandleKey HeartbeatMonitor::key_of(const fdds::InstanceHandle_
 
 HeartbeatMonitor::HeartbeatMonitor(Participant& participant, HeartbeatMonitorOptions options)
     : options_(std::move(options)),
+      deadline_(resolve_qos(QosKind::heartbeat, options_.qos).deadline),
       reader_(participant, topics::health_heartbeat, reader_options()) {}
+
+bool HeartbeatMonitor::heard_recently(const std::string& node) const {
+  // Within half a deadline of the last heartbeat handled (a heartbeat period at most).
+  const auto n = nodes_.find(node);
+  return n != nodes_.end() && deadline_.count() > 0 &&
+         std::chrono::steady_clock::now() - n->second.last_heartbeat < deadline_ / 2;
+}
 
 Reader<msg::HeartbeatPubSubType>::Options HeartbeatMonitor::reader_options() {
   Reader<msg::HeartbeatPubSubType>::Options o;
@@ -224,17 +232,12 @@ void HeartbeatMonitor::on_deadline_missed(const fdds::RequestedDeadlineMissedSta
   // Fast DDS's deadline timer can fire while the sample that met it is being delivered (a respawn's
   // first heartbeat). A real miss comes a deadline after the last heartbeat we handled (less our
   // callback's latency); one within half of it (a period at most) was met.
-  const auto deadline = resolve_qos(QosKind::heartbeat, options_.qos).deadline;
   std::optional<std::string> name;
   {
     std::lock_guard lock(state_mutex_);
     if (auto it = instance_to_node_.find(key_of(s.last_instance_handle));
         it != instance_to_node_.end()) {
-      const auto n = nodes_.find(it->second);
-      const bool heard_in_time = n != nodes_.end() && deadline.count() > 0 &&
-                                 std::chrono::steady_clock::now() - n->second.last_heartbeat <
-                                     deadline / 2;
-      if (!heard_in_time) name = it->second;
+      if (!heard_recently(it->second)) name = it->second;
     }
   }
   if (name) mark_dead(&*name, NodeHealth::Reason::deadline_missed);
@@ -251,7 +254,6 @@ void HeartbeatMonitor::on_liveliness_changed(const fdds::LivelinessChangedStatus
   // whose NODE_STOPPING sample is still on its way (the end of a mission: the node leaves as soon
   // as the episode is done). A killed process's writer expires a whole lease after its last
   // heartbeat.
-  const auto deadline = resolve_qos(QosKind::heartbeat, options_.qos).deadline;
   const bool lease_expired = s.not_alive_count_change > 0;
   std::optional<std::string> name;
   NodeHealth::Reason reason = NodeHealth::Reason::liveliness_lost;
@@ -259,10 +261,7 @@ void HeartbeatMonitor::on_liveliness_changed(const fdds::LivelinessChangedStatus
     std::lock_guard lock(state_mutex_);
     const HandleKey writer = key_of(s.last_publication_handle);
     if (auto it = writer_to_node_.find(writer); it != writer_to_node_.end()) {
-      const auto n = nodes_.find(it->second);
-      const bool heard_in_time = n != nodes_.end() && deadline.count() > 0 &&
-                                 std::chrono::steady_clock::now() - n->second.last_heartbeat <
-                                     deadline / 2;
+      const bool heard_in_time = heard_recently(it->second);
       if (current_writer_[it->second] != writer) {
         writer_to_node_.erase(it);
       } else if (!heard_in_time) {

@@ -117,8 +117,11 @@ class HeartbeatMonitor {
   // Marks a node dead (if known and alive) and notifies; state_mutex_ not held.
   void mark_dead(const std::string* name, NodeHealth::Reason reason);
   void notify(const NodeHealth& h);
+  // A heartbeat of `node` handled within half a deadline; state_mutex_ held.
+  bool heard_recently(const std::string& node) const;
 
   HeartbeatMonitorOptions options_;
+  std::chrono::nanoseconds deadline_;  // of the heartbeat QoS in use
   mutable std::mutex state_mutex_;
   mutable std::condition_variable cv_;
   std::map<std::string, NodeHealth, std::less<>> nodes_;
