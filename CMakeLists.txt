@@ -23,6 +23,16 @@ find_package(CLI11 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
+# MPI ranks for training and evaluation campaigns (issue 19); optional: without it corvus runs in
+# one process.
+option(CORVUS_MPI "Run corvus train / eval on MPI ranks when an MPI is found" ON)
+if(CORVUS_MPI)
+  set(MPI_CXX_SKIP_MPICXX TRUE)  # the C API only (the C++ bindings are deprecated since MPI-2.2)
+  find_package(MPI COMPONENTS CXX)
+  if(NOT MPI_CXX_FOUND)
+    message(STATUS "corvus: no MPI found; corvus train and eval run in one process")
+  endif()
+endif()
 
 # The code version stamped into results and policy files: `git describe --always --dirty` taken at
 # every build (not only at configure time, which would stamp a stale version after a commit or an

@@ -37,6 +37,12 @@ corvus_headers(corvus_inprocess FILES
   policy/env/training_env.hpp)
 target_link_libraries(corvus_inprocess PUBLIC corvus_components corvus_env)
 
+# corvus_parallel: the ranks of a training or evaluation run as the trainer and the evaluation see
+# them (no MPI: `corvus` gives the MPI communicator), and records as bytes for their exchanges.
+add_library(corvus_parallel STATIC parallel/communicator.cpp)
+corvus_headers(corvus_parallel DIRS policy/parallel)
+target_link_libraries(corvus_parallel PUBLIC corvus_sim)
+
 # corvus_ppo: the PPO trainer (`corvus train`): the algorithm, its configuration, checkpoints and
 # the training log. Only the corvus command, tests and benchmarks that train link it.
 add_library(corvus_ppo STATIC
@@ -45,7 +51,7 @@ add_library(corvus_ppo STATIC
   ppo/trainer.cpp
   ppo/trainer_io.cpp)
 corvus_headers(corvus_ppo DIRS policy/ppo)
-target_link_libraries(corvus_ppo PUBLIC corvus_inprocess)
+target_link_libraries(corvus_ppo PUBLIC corvus_inprocess corvus_parallel)
 
 # corvus_eval: evaluation of policies on the in-process environments (`corvus eval`).
 add_library(corvus_eval STATIC
@@ -57,7 +63,7 @@ add_library(corvus_eval STATIC
   eval/low_thrust_eval.cpp
   eval/small_body_report.cpp)
 corvus_headers(corvus_eval DIRS policy/eval)
-target_link_libraries(corvus_eval PUBLIC corvus_inprocess nlohmann_json::nlohmann_json)
+target_link_libraries(corvus_eval PUBLIC corvus_inprocess corvus_parallel nlohmann_json::nlohmann_json)
 
 # corvus_launch_checks: the policy layer's checks of a launch file's small_body nodes, which
 # `corvus launch` hands the launcher (launch::LaunchOptions::check_scenario_node).

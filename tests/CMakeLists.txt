@@ -281,6 +281,16 @@ add_test(NAME cli.plot_low_thrust
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_low_thrust_test.sh ${CORVUS_EXE}
                  ${CMAKE_SOURCE_DIR})
 
+# corvus train / eval on 1, 2 and 3 MPI ranks (issue 19): the same bytes as one process, resume
+# across rank counts, agreed refusals, a killed rank (tests/mpi/ranks_test.sh). Shared memory and
+# loopback only.
+if(CORVUS_MPI AND MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
+  add_test(NAME mpi.ranks
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/mpi/ranks_test.sh ${CORVUS_EXE} ${CMAKE_SOURCE_DIR}
+                   ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(mpi.ranks PROPERTIES LABELS "integration;mpi" TIMEOUT 300)
+endif()
+
 # A repeated eval option takes its last value (scripts/run passes defaults, users override them).
 add_test(NAME cli.eval_last_value_wins
          COMMAND ${CORVUS_EXE} eval --episodes 3 --episodes 1 --set episode.steps=5)

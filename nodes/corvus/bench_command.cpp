@@ -16,6 +16,7 @@
 #include "nodes/corvus/dds_bench.hpp"
 #include "nodes/corvus/low_thrust_bench.hpp"
 #include "nodes/corvus/small_body_bench.hpp"
+#include "nodes/corvus/train_bench.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
 
@@ -72,7 +73,8 @@ Command add_bench_command(CLI::App& app) {
       ->check(CLI::Range(1, 100000))
       ->capture_default_str();
   cmd->add_option("--seed", opts->seed, "First episode seed")
-      ->check(unsigned_64())->capture_default_str();
+      ->check(unsigned_64())
+      ->capture_default_str();
   cmd->add_option("--set", opts->overrides, "Override a scenario key: key.path=value")->take_all();
   cmd->require_subcommand(0, 1);
 
@@ -188,21 +190,50 @@ Command add_bench_command(CLI::App& app) {
       ->check(CLI::Range(0, 100000))
       ->capture_default_str();
 
+  auto train_opts = std::make_shared<TrainBenchOptions>();
+  train_opts->config_file = default_train_bench_config_file();
+  train_opts->mpiexec = default_mpiexec();
+  CLI::App* train_cmd = cmd->add_subcommand(
+      "train",
+      "`corvus train`'s steps per second for each number of MPI ranks and threads, the cost of "
+      "the exchanges between ranks per update, and that every row trains the same policy file");
+  train_cmd->add_option("--config", train_opts->config_file, "Training config")
+      ->check(CLI::ExistingFile)
+      ->capture_default_str();
+  train_cmd->add_option("--updates", train_opts->updates, "PPO updates per row")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
+  train_cmd
+      ->add_option("--ranks", train_opts->ranks,
+                   "MPI rank counts, one row each under mpirun (beside the rows of one "
+                   "process without it)")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  train_cmd->add_option("--threads", train_opts->threads, "Threads per process, a row each")
+      ->delimiter(',')
+      ->check(CLI::Range(1, 1024))
+      ->capture_default_str();
+  train_cmd->add_option("--mpiexec", train_opts->mpiexec, "The MPI launcher")
+      ->capture_default_str();
+
   return [cmd, opts, dds_cmd, dds_opts, graph_cmd, graph_opts, small_body_cmd, small_body_opts,
-          low_thrust_cmd, low_thrust_opts]() {
+          low_thrust_cmd, low_thrust_opts, train_cmd, train_opts]() {
     // bench's own options serve the earth_imaging measurement only; given before a subcommand
     // they would be silently ignored.
     if (dds_cmd->parsed() || graph_cmd->parsed() || small_body_cmd->parsed() ||
-        low_thrust_cmd->parsed()) {
+        low_thrust_cmd->parsed() || train_cmd->parsed()) {
       for (const char* name : {"--episodes", "--seed", "--set"})
         if (cmd->count(name) > 0)
-          throw CLI::ValidationError(name, "an option of `corvus bench` itself; a subcommand "
-                                           "takes its own after its name");
+          throw CLI::ValidationError(name,
+                                     "an option of `corvus bench` itself; a subcommand "
+                                     "takes its own after its name");
     }
     if (dds_cmd->parsed()) return run_dds_bench(*dds_opts);
     if (graph_cmd->parsed()) return run_graph_bench(*graph_opts);
     if (small_body_cmd->parsed()) return run_small_body_bench(*small_body_opts);
     if (low_thrust_cmd->parsed()) return run_low_thrust_bench(*low_thrust_opts);
+    if (train_cmd->parsed()) return run_train_bench(*train_opts);
     const sim::EarthImagingScenario scenario =
         sim::load_earth_imaging_scenario("", opts->overrides);
     policy::EarthImagingEnv env(scenario, shield::Shield::embedded("earth_imaging"),

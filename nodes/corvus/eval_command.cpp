@@ -1,6 +1,12 @@
 // corvus eval: fly a policy over N seeded episodes in process and report the metrics
 // (earth_imaging: seed paper 000; small_body: Tables 7-8 of seed paper 001, with the DSN outages
 // of Sec. IV.D in process and the Sec. IV.F probabilities by ||diag P||).
+//
+// Under MPI (`mpirun -np R corvus eval ...`) every rank builds the env and the policy, the ranks
+// fly the episodes share by share (policy/parallel/byte_archive.hpp: run_shared) and rank 0 alone
+// prints the summary and writes the JSON, which is the same bytes for any R. A refusal met while
+// setting up is agreed on (rank 0 prints it once); an episode that fails ends the run naming the
+// rank.
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -8,11 +14,13 @@
 #include <vector>
 
 #include "nodes/corvus/commands.hpp"
-#include "policy/eval/earth_imaging_eval.hpp"
+#include "nodes/corvus/mpi_world.hpp"
 #include "optimize/low_thrust_optimum.hpp"
+#include "policy/eval/earth_imaging_eval.hpp"
 #include "policy/eval/low_thrust_eval.hpp"
 #include "policy/eval/network_policy.hpp"
 #include "policy/eval/small_body_eval.hpp"
+#include "policy/parallel/communicator.hpp"
 #include "policy/policy_file.hpp"
 #include "sim/base/atomic_file.hpp"
 #include "sim/config/yaml_config.hpp"
@@ -40,6 +48,19 @@ struct EvalOptions {
   bool missed_thrust_steps_given = false;
 };
 
+/// The ranks of an evaluation: `set_up` once every rank has its env and policy (agreed), after
+/// which the episodes are exchanged; rank 0 (`writer`) alone prints and writes.
+struct EvalRun {
+  parallel::Communicator& comm;
+  bool set_up = false;
+  bool writer() const { return comm.rank() == 0; }
+  /// Every rank is set up (or every rank throws the first failure: agree_on_failure).
+  void agree_set_up() {
+    parallel::agree_on_failure(comm, nullptr);
+    set_up = true;
+  }
+};
+
 /// Stores the mean return as the policy file's evaluation score (--record-score).
 void store_evaluation_score(const std::string& path, const std::vector<double>& returns) {
   policy::PolicyFile file = policy::load_policy_file(path);
@@ -50,8 +71,10 @@ void store_evaluation_score(const std::string& path, const std::vector<double>& 
 
 /// Writes the JSON (--json) and stores the mean return (--record-score) of an evaluation.
 template <class Episodes>
-int report(const EvalOptions& opts, bool policy_file, const std::string& json,
-           const Episodes& episodes) {
+int report(const EvalRun& run, const EvalOptions& opts, bool policy_file,
+           const std::string& summary, const std::string& json, const Episodes& episodes) {
+  if (!run.writer()) return 0;
+  std::fputs(summary.c_str(), stdout);
   if (!opts.json.empty()) {
     write_file_atomically(opts.json, json);
     std::printf("wrote %s\n", opts.json.c_str());
@@ -65,7 +88,7 @@ int report(const EvalOptions& opts, bool policy_file, const std::string& json,
 }
 
 /// `corvus eval --scenario small_body`: Tables 7 and 8 of seed paper 001.
-int run_small_body_eval(const EvalOptions& opts, bool policy_file) {
+int run_small_body_eval(EvalRun& run, const EvalOptions& opts, bool policy_file) {
   const policy::SmallBodySetup setup =
       policy::load_small_body_setup(opts.scenario_file, opts.overrides);
   shield::Shield safety = opts.safety_spec.empty() ? shield::Shield::embedded("small_body")
@@ -87,16 +110,18 @@ int run_small_body_eval(const EvalOptions& opts, bool policy_file) {
       opts.policy == "random"     ? policy::make_small_body_random_policy()
       : opts.policy == "baseline" ? policy::make_small_body_baseline_policy()
                                   : policy::make_small_body_network_policy(opts.policy, env);
+  run.agree_set_up();
   policy::SmallBodyEvalResult result =
-      policy::evaluate_small_body(env, *pi, opts.episodes, opts.seed, outages);
+      policy::evaluate_small_body(env, *pi, opts.episodes, opts.seed, outages, run.comm);
   result.shield_enabled = opts.shield == "on";
-  std::fputs(policy::format_small_body_summary(result).c_str(), stdout);
-  return report(opts, policy_file, policy::small_body_eval_json(result), result.episodes);
+  return report(run, opts, policy_file, policy::format_small_body_summary(result),
+                policy::small_body_eval_json(result), result.episodes);
 }
 
 /// Seed paper 002: the deterministic trajectory (Table 5) or a Monte Carlo over seeds (Table 6)
 /// in the scenario's environment; the shield (eq. 8's limiter) is off unless --shield on.
-int run_low_thrust_eval(const EvalOptions& opts, bool policy_file, bool shield_given) {
+int run_low_thrust_eval(EvalRun& run, const EvalOptions& opts, bool policy_file,
+                        bool shield_given) {
   if (!opts.outages.empty() || !opts.remove_windows.empty())
     throw config::ConfigError(std::string(opts.outages.empty() ? "--remove-window" : "--outage") +
                               ": only for --scenario small_body");
@@ -121,12 +146,14 @@ int run_low_thrust_eval(const EvalOptions& opts, bool policy_file, bool shield_g
   std::unique_ptr<policy::LowThrustPolicy> pi =
       policy_file ? policy::make_low_thrust_network_policy(opts.policy, true)
                   : policy::make_low_thrust_coast_policy();
+  run.agree_set_up();
   policy::LowThrustEvalResult result =
-      policy::evaluate_low_thrust(env, *pi, opts.episodes, opts.seed);
+      policy::evaluate_low_thrust(env, *pi, opts.episodes, opts.seed, run.comm);
   result.shield_enabled = shield;
   // The optimality gap of a policy file against the optimum of the problem it flew (issue 14):
   // only the unperturbed transcription has a deterministic optimum.
-  if (policy_file && scenario.environment == sim::LowThrustEnvironment::unperturbed &&
+  if (run.writer() && policy_file &&
+      scenario.environment == sim::LowThrustEnvironment::unperturbed &&
       !env_options.missed_thrust_fault) {
     optimize::LowThrustOptimumOptions o;
     o.terminal_tolerance = scenario.success_tolerance;
@@ -134,11 +161,46 @@ int run_low_thrust_eval(const EvalOptions& opts, bool policy_file, bool shield_g
     if (!best.converged)
       throw std::runtime_error("the optimum for the optimality gap did not converge (" +
                                best.status + ")");
-    result.optimum = policy::LowThrustOptimumReference{
-        best.final_mass * scenario.units.mass_kg, o.terminal_tolerance, "nlopt_slsqp"};
+    result.optimum = policy::LowThrustOptimumReference{best.final_mass * scenario.units.mass_kg,
+                                                       o.terminal_tolerance, "nlopt_slsqp"};
   }
-  std::fputs(policy::format_low_thrust_summary(result).c_str(), stdout);
-  return report(opts, policy_file, policy::low_thrust_eval_json(result), result.episodes);
+  return report(run, opts, policy_file, policy::format_low_thrust_summary(result),
+                policy::low_thrust_eval_json(result), result.episodes);
+}
+
+/// The evaluation `corvus eval` asks for, on the ranks of `run`.
+int run_eval(EvalRun& run, EvalOptions& opts, bool shield_given, bool mte_steps_given) {
+  opts.missed_thrust_steps_given = mte_steps_given;
+  if (opts.scenario != "low_thrust" &&
+      (opts.missed_thrust_start_step || opts.missed_thrust_steps_given))
+    throw config::ConfigError(
+        "--missed-thrust-start-step/--missed-thrust-steps: only for "
+        "--scenario low_thrust");
+  const bool policy_file = opts.policy != "random" && opts.policy != "baseline";
+  if (opts.record_score && !policy_file)
+    throw config::ConfigError("--record-score: needs --policy to be a policy file");
+  if (opts.scenario == "small_body") return run_small_body_eval(run, opts, policy_file);
+  if (opts.scenario == "low_thrust")
+    return run_low_thrust_eval(run, opts, policy_file, shield_given);
+  if (!opts.outages.empty() || !opts.remove_windows.empty())
+    throw config::ConfigError(std::string(opts.outages.empty() ? "--remove-window" : "--outage") +
+                              ": only for --scenario small_body");
+  const sim::EarthImagingScenario scenario =
+      sim::load_earth_imaging_scenario(opts.scenario_file, opts.overrides);
+  shield::Shield safety = opts.safety_spec.empty() ? shield::Shield::embedded("earth_imaging")
+                                                   : shield::Shield::from_file(opts.safety_spec);
+  policy::EarthImagingEnv env(scenario, std::move(safety),
+                              policy::EarthImagingEnvOptions{opts.shield == "on"});
+  std::unique_ptr<policy::EarthImagingPolicy> pi =
+      opts.policy == "random"     ? policy::make_random_policy()
+      : opts.policy == "baseline" ? policy::make_baseline_policy()
+                                  : policy::make_earth_imaging_network_policy(opts.policy);
+  run.agree_set_up();
+  policy::EarthImagingEvalResult result =
+      policy::evaluate_earth_imaging(env, *pi, opts.episodes, opts.seed, run.comm);
+  result.shield_enabled = opts.shield == "on";
+  return report(run, opts, policy_file, policy::format_earth_imaging_summary(result),
+                policy::earth_imaging_eval_json(result), result.episodes);
 }
 
 }  // namespace
@@ -187,43 +249,22 @@ Command add_eval_command(CLI::App& app) {
                   "low_thrust: inject a missed-thrust event from this segment in every episode "
                   "(as /fault/thruster and the ground's missed_thrust_start_step do)")
       ->check(CLI::Range(0, 1'000'000'000));
-  CLI::Option* mte_steps =
-      cmd->add_option("--missed-thrust-steps", opts->missed_thrust_steps,
-                      "low_thrust: the injected event's length in segments")
-          ->check(CLI::Range(1, 10'000))
-          ->capture_default_str();
+  CLI::Option* mte_steps = cmd->add_option("--missed-thrust-steps", opts->missed_thrust_steps,
+                                           "low_thrust: the injected event's length in segments")
+                               ->check(CLI::Range(1, 10'000))
+                               ->capture_default_str();
 
   return [opts, shield_option, mte_steps]() {
-    opts->missed_thrust_steps_given = mte_steps->count() > 0;
-    if (opts->scenario != "low_thrust" && (opts->missed_thrust_start_step || opts->missed_thrust_steps_given))
-      throw config::ConfigError("--missed-thrust-start-step/--missed-thrust-steps: only for "
-                                "--scenario low_thrust");
-    const bool policy_file = opts->policy != "random" && opts->policy != "baseline";
-    if (opts->record_score && !policy_file)
-      throw config::ConfigError("--record-score: needs --policy to be a policy file");
-    if (opts->scenario == "small_body") return run_small_body_eval(*opts, policy_file);
-    if (opts->scenario == "low_thrust")
-      return run_low_thrust_eval(*opts, policy_file, shield_option->count() > 0);
-    if (!opts->outages.empty() || !opts->remove_windows.empty())
-      throw config::ConfigError(
-          std::string(opts->outages.empty() ? "--remove-window" : "--outage") +
-          ": only for --scenario small_body");
-    const sim::EarthImagingScenario scenario =
-        sim::load_earth_imaging_scenario(opts->scenario_file, opts->overrides);
-    shield::Shield safety = opts->safety_spec.empty()
-                                ? shield::Shield::embedded("earth_imaging")
-                                : shield::Shield::from_file(opts->safety_spec);
-    policy::EarthImagingEnv env(scenario, std::move(safety),
-                                policy::EarthImagingEnvOptions{opts->shield == "on"});
-    std::unique_ptr<policy::EarthImagingPolicy> pi =
-        opts->policy == "random"     ? policy::make_random_policy()
-        : opts->policy == "baseline" ? policy::make_baseline_policy()
-                                     : policy::make_earth_imaging_network_policy(opts->policy);
-    policy::EarthImagingEvalResult result =
-        policy::evaluate_earth_imaging(env, *pi, opts->episodes, opts->seed);
-    result.shield_enabled = opts->shield == "on";
-    std::fputs(policy::format_earth_imaging_summary(result).c_str(), stdout);
-    return report(*opts, policy_file, policy::earth_imaging_eval_json(result), result.episodes);
+    RunWorld world;
+    EvalRun run{world.communicator()};
+    try {
+      return run_eval(run, *opts, shield_option->count() > 0, mte_steps->count() > 0);
+    } catch (...) {
+      // A failure before every rank was set up is agreed on; one after is every rank's alike
+      // (the report) or has ended the run already (an episode's).
+      if (!run.set_up) parallel::agree_on_failure(run.comm, std::current_exception());
+      throw;
+    }
   };
 }
 

@@ -9,6 +9,14 @@
 // scenario overrides, a checkpoint that does not match, an --out in a missing directory.
 // SIGINT finishes the current update, writes the checkpoint and exits with 130; a second SIGINT
 // kills the process (the handler is reset after the first).
+//
+// Under MPI (`mpirun -np R corvus train ...`) every rank runs this command: the ranks share the
+// environments and the gradient chunks (policy/ppo/trainer.hpp) and the policy file is the same
+// bits for any R. The refusals are agreed on, so rank 0 alone prints one; rank 0 alone prints
+// progress and writes files. mpirun ends the job on Ctrl-C (the last checkpoint is whole:
+// checkpoints are written to a temporary file and renamed); SIGINT to the ranks themselves
+// (`kill -INT` of each rank's pid) stops at the end of the update as in one process.
+#include <algorithm>
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -18,7 +26,9 @@
 #include <vector>
 
 #include "nodes/corvus/commands.hpp"
+#include "nodes/corvus/mpi_world.hpp"
 #include "policy/env/training_env.hpp"
+#include "policy/parallel/communicator.hpp"
 #include "policy/ppo/train_config.hpp"
 #include "policy/ppo/trainer.hpp"
 #include "sim/base/code_version.hpp"
@@ -99,37 +109,41 @@ Command add_train_command(CLI::App& app) {
   cmd->add_option("--set", opts->overrides, "Override a scenario key: key.path=value")->take_all();
 
   return [opts, cmd]() {
-    policy::TrainConfig config =
-        policy::load_train_config(opts->config, policy::training_scenarios());
-    if (config.scenario != opts->scenario) {
-      throw config::ConfigError("--scenario " + opts->scenario + ": " + opts->config +
-                                " is a config for scenario " + config::quote(config.scenario));
-    }
-    // The overrides are checked here, before anything is printed or written: the config's own
-    // first, so that an error in them names the config file and key.
-    try {
-      policy::make_training_env(config.scenario, config.scenario_overrides, config.shield);
-    } catch (const config::ConfigError& e) {
-      const std::string what = e.what();
-      const std::string set = "--set ";
-      throw config::ConfigError(opts->config + ": scenario_overrides: " +
-                                (what.rfind(set, 0) == 0 ? what.substr(set.size()) : what));
-    }
-    // --set overrides follow the config's (the later assignment wins) and are recorded with them.
-    config.scenario_overrides.insert(config.scenario_overrides.end(), opts->overrides.begin(),
-                                     opts->overrides.end());
-    if (!opts->overrides.empty())
-      policy::make_training_env(config.scenario, config.scenario_overrides, config.shield);
-    check_writable_location("--out", opts->out);
-    const std::string checkpoint =
-        opts->checkpoint.empty() ? opts->out + ".ckpt" : opts->checkpoint;
-    check_writable_location("--checkpoint", checkpoint);
-    if (!opts->log.empty()) check_writable_location("--log", opts->log);
-
+    RunWorld world;
+    parallel::Communicator& comm = world.communicator();
+    policy::TrainConfig config;
+    std::string checkpoint;
     policy::TrainerOptions options;
-    options.seed = opts->seed;
-    if (!opts->resume.empty() && cmd->count("--seed") == 0)
-      options.seed = policy::load_policy_file(opts->resume).seed;
+    parallel::agreed_phase(comm, [&] {
+      config = policy::load_train_config(opts->config, policy::training_scenarios());
+      if (config.scenario != opts->scenario) {
+        throw config::ConfigError("--scenario " + opts->scenario + ": " + opts->config +
+                                  " is a config for scenario " + config::quote(config.scenario));
+      }
+      // The overrides are checked here, before anything is printed or written: the config's own
+      // first, so that an error in them names the config file and key.
+      try {
+        policy::make_training_env(config.scenario, config.scenario_overrides, config.shield);
+      } catch (const config::ConfigError& e) {
+        const std::string what = e.what();
+        const std::string set = "--set ";
+        throw config::ConfigError(opts->config + ": scenario_overrides: " +
+                                  (what.rfind(set, 0) == 0 ? what.substr(set.size()) : what));
+      }
+      // --set overrides follow the config's (the later assignment wins) and are recorded with them.
+      config.scenario_overrides.insert(config.scenario_overrides.end(), opts->overrides.begin(),
+                                       opts->overrides.end());
+      if (!opts->overrides.empty())
+        policy::make_training_env(config.scenario, config.scenario_overrides, config.shield);
+      check_writable_location("--out", opts->out);
+      checkpoint = opts->checkpoint.empty() ? opts->out + ".ckpt" : opts->checkpoint;
+      check_writable_location("--checkpoint", checkpoint);
+      if (!opts->log.empty()) check_writable_location("--log", opts->log);
+
+      options.seed = opts->seed;
+      if (!opts->resume.empty() && cmd->count("--seed") == 0)
+        options.seed = policy::load_policy_file(opts->resume).seed;
+    });
     options.threads = opts->threads;
     options.out_path = opts->out;
     options.checkpoint_path = checkpoint;
@@ -137,20 +151,37 @@ Command add_train_command(CLI::App& app) {
     options.log_path = opts->log;
     options.code_version = build_code_version();
     options.stop = &interrupt_requested;
+    options.communicator = &comm;
+    if (!world.writer()) options.progress = nullptr;
     const policy::TrainingEnvFactory factory = [&config](int) {
       return policy::make_training_env(config.scenario, config.scenario_overrides, config.shield);
     };
 
-    std::printf(
-        "corvus train: %s, %lld steps (%lld updates of %d envs x %d steps), seed %llu, "
-        "%d thread%s%s\n",
-        config.scenario.c_str(), config.num_updates() * config.batch_size(), config.num_updates(),
-        config.num_envs, config.rollout_steps, static_cast<unsigned long long>(options.seed),
-        options.threads, options.threads == 1 ? "" : "s",
-        opts->resume.empty() ? "" : (", resuming " + opts->resume).c_str());
-    std::fflush(stdout);
+    const std::string ranks =
+        comm.size() == 1 ? std::string() : " on each of " + std::to_string(comm.size()) + " ranks";
+    if (world.writer()) {
+      std::printf(
+          "corvus train: %s, %lld steps (%lld updates of %d envs x %d steps), seed %llu, "
+          "%d thread%s%s%s\n",
+          config.scenario.c_str(), config.num_updates() * config.batch_size(), config.num_updates(),
+          config.num_envs, config.rollout_steps, static_cast<unsigned long long>(options.seed),
+          options.threads, options.threads == 1 ? "" : "s", ranks.c_str(),
+          opts->resume.empty() ? "" : (", resuming " + opts->resume).c_str());
+      std::fflush(stdout);
+    }
     const SigintGuard sigint;
     const policy::TrainResult result = policy::train_ppo(config, factory, options);
+    if (!world.writer()) return result.interrupted ? 130 : 0;
+    // This run's figures (`corvus bench train` reads this line). The exchanges are rank 0's wall
+    // time in them, waits for the other ranks included.
+    const long long run_updates = std::max<long long>(1, result.run_updates);
+    std::printf(
+        "trained %lld steps in %.3f s: %.0f steps/s, %.1f%% in rollouts, %.3f ms an update in "
+        "exchanges between ranks\n",
+        run_updates * config.batch_size(), result.run_seconds,
+        static_cast<double>(run_updates * config.batch_size()) / std::max(result.run_seconds, 1e-9),
+        100.0 * result.rollout_seconds / std::max(result.run_seconds, 1e-9),
+        1e3 * result.exchange_seconds / static_cast<double>(run_updates));
     if (result.interrupted) {
       std::printf(
           "interrupted after update %lld (%lld steps): wrote checkpoint %s; continue with "

@@ -7,6 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "policy/eval/episode_records.hpp"
+#include "policy/parallel/byte_archive.hpp"
 #include "sim/base/code_version.hpp"
 #include "sim/random.hpp"
 
@@ -203,16 +205,16 @@ EarthImagingEpisodeMetrics run_earth_imaging_episode(EarthImagingEnv& env,
 }
 
 EarthImagingEvalResult evaluate_earth_imaging(EarthImagingEnv& env, EarthImagingPolicy& policy,
-                                              int episodes, std::uint64_t seed) {
+                                              int episodes, std::uint64_t seed,
+                                              parallel::Communicator& comm) {
   EarthImagingEvalResult r;
   r.policy = policy.name();
   r.site = env.scenario().site.name;
   for (int i = 0; i < env.safety_shield().state_count(); ++i)
     r.rule_names.push_back(env.safety_shield().state_name(i));
-  r.episodes.reserve(episodes);
-  for (int i = 0; i < episodes; ++i)
-    r.episodes.push_back(
-        run_earth_imaging_episode(env, policy, seed + static_cast<std::uint64_t>(i)));
+  r.episodes = parallel::run_shared<EarthImagingEpisodeMetrics>(comm, episodes, "eval", [&](int i) {
+    return run_earth_imaging_episode(env, policy, seed + static_cast<std::uint64_t>(i));
+  });
   return r;
 }
 

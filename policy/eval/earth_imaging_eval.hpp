@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "policy/env/earth_imaging_env.hpp"
+#include "policy/parallel/communicator.hpp"
 
 namespace corvus::policy {
 
@@ -77,9 +78,11 @@ struct EarthImagingEvalResult {
   std::vector<EarthImagingEpisodeMetrics> episodes;
 };
 
-/// Runs `episodes` episodes with seeds seed, seed+1, ...
-EarthImagingEvalResult evaluate_earth_imaging(EarthImagingEnv& env, EarthImagingPolicy& policy,
-                                              int episodes, std::uint64_t seed);
+/// Runs `episodes` episodes with seeds seed, seed+1, ..., split over the ranks of `comm` (each
+/// rank flies its share with its own env and policy; every rank returns all episodes in order).
+EarthImagingEvalResult evaluate_earth_imaging(
+    EarthImagingEnv& env, EarthImagingPolicy& policy, int episodes, std::uint64_t seed,
+    parallel::Communicator& comm = parallel::single_process());
 
 /// One episode (also used by tests and benchmarks).
 EarthImagingEpisodeMetrics run_earth_imaging_episode(EarthImagingEnv& env,

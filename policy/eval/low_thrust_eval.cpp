@@ -6,7 +6,9 @@
 #include <nlohmann/json.hpp>
 
 #include "policy/eval/earth_imaging_eval.hpp"  // aggregate
+#include "policy/eval/episode_records.hpp"
 #include "policy/network/policy_runner.hpp"
+#include "policy/parallel/byte_archive.hpp"
 #include "sim/base/code_version.hpp"
 
 namespace corvus::policy {
@@ -77,7 +79,8 @@ void LowThrustMetricsAccumulator::add(const sim::LowThrustStepInfo& info) {
   m_.impulse_violation += o.impulse_violation;
   m_.shield_overrides += info.shield_override ? 1 : 0;
   m_.missed_thrust_steps += r.missed_thrust ? 1 : 0;
-  if (r.missed_thrust && m_.missed_thrust_start < 0) m_.missed_thrust_start = static_cast<int>(r.step);
+  if (r.missed_thrust && m_.missed_thrust_start < 0)
+    m_.missed_thrust_start = static_cast<int>(r.step);
   m_.impulse_m_s.push_back(r.applied.norm() * velocity_m_s_);
   const Eigen::Vector3d u = r.applied * velocity_m_s_;
   m_.delta_v_m_s.push_back({u.x(), u.y(), u.z()});
@@ -100,25 +103,27 @@ LowThrustEpisodeMetrics LowThrustMetricsAccumulator::finish(std::uint64_t trajec
 }
 
 LowThrustEvalResult evaluate_low_thrust(LowThrustEnv& env, LowThrustPolicy& policy, int episodes,
-                                        std::uint64_t seed) {
+                                        std::uint64_t seed, parallel::Communicator& comm) {
   LowThrustEvalResult result;
   result.policy = policy.name();
   result.environment = std::string(sim::low_thrust_environment_name(env.scenario().environment));
   result.success_tolerance = env.scenario().success_tolerance;
   result.initial_mass_kg = env.scenario().units.mass_kg;
-  for (int e = 0; e < episodes; ++e) {
-    const std::uint64_t s = seed + static_cast<std::uint64_t>(e);
-    policy.begin_episode(s);
-    auto o = env.reset(s);
-    LowThrustMetricsAccumulator metrics(s, env.scenario());
-    while (!env.done()) {
-      const std::array<double, 3> a = policy.act(o);
-      const LowThrustStepResult r = env.step(a);
-      metrics.add(*r.info);
-      o = r.observation;
-    }
-    result.episodes.push_back(metrics.finish(env.trajectory_hash()));
-  }
+  result.episodes =
+      parallel::run_shared<LowThrustEpisodeMetrics>(comm, episodes, "eval", [&](int e) {
+        const std::uint64_t s = seed + static_cast<std::uint64_t>(e);
+        policy.begin_episode(s);
+        auto o = env.reset(s);
+        LowThrustMetricsAccumulator metrics(s, env.scenario());
+        while (!env.done()) {
+          const std::array<double, 3> a = policy.act(o);
+          const LowThrustStepResult r = env.step(a);
+          metrics.add(*r.info);
+          o = r.observation;
+        }
+        return metrics.finish(env.trajectory_hash());
+      });
+  // The faults are latched once, when the env is built: every rank's record is the same.
   result.faults = env.faults();
   return result;
 }
@@ -192,9 +197,8 @@ std::string low_thrust_eval_json(const LowThrustEvalResult& r) {
         {"final_mass_kg", r.optimum->final_mass_kg},
         {"gap_kg", r.optimum->final_mass_kg - mean_mass},
         {"gap_percent", 100.0 * (r.optimum->final_mass_kg - mean_mass) / r.optimum->final_mass_kg},
-        {"propellant_excess_percent",
-         100.0 * ((m0 - mean_mass) - (m0 - r.optimum->final_mass_kg)) /
-             (m0 - r.optimum->final_mass_kg)}};
+        {"propellant_excess_percent", 100.0 * ((m0 - mean_mass) - (m0 - r.optimum->final_mass_kg)) /
+                                          (m0 - r.optimum->final_mass_kg)}};
   }
   j["episodes"] = eps;
   return j.dump(2) + "\n";

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "policy/env/low_thrust_env.hpp"
+#include "policy/parallel/communicator.hpp"
 
 namespace corvus::policy {
 
@@ -82,9 +83,11 @@ struct LowThrustEvalResult {
   std::vector<sim::low_thrust::InjectedMissedThrust> faults;
 };
 
-/// Runs `episodes` episodes with seeds seed, seed+1, ...
+/// Runs `episodes` episodes with seeds seed, seed+1, ..., split over the ranks of `comm` (every
+/// rank returns all episodes in order).
 LowThrustEvalResult evaluate_low_thrust(LowThrustEnv& env, LowThrustPolicy& policy, int episodes,
-                                        std::uint64_t seed);
+                                        std::uint64_t seed,
+                                        parallel::Communicator& comm = parallel::single_process());
 
 std::string low_thrust_eval_json(const LowThrustEvalResult& result);
 std::string format_low_thrust_summary(const LowThrustEvalResult& result);

@@ -10,6 +10,8 @@
 #include <limits>
 #include <span>
 
+#include "policy/eval/episode_records.hpp"
+#include "policy/parallel/byte_archive.hpp"
 #include "sim/config/yaml_config.hpp"
 
 namespace corvus::policy {
@@ -91,8 +93,8 @@ SmallBodyEpisodeMetrics run_small_body_episode(SmallBodyEnv& env, SmallBodyPolic
 }
 
 SmallBodyEvalResult evaluate_small_body(SmallBodyEnv& env, SmallBodyPolicy& policy, int episodes,
-                                        std::uint64_t seed,
-                                        std::span<const sim::DsnOutage> outages) {
+                                        std::uint64_t seed, std::span<const sim::DsnOutage> outages,
+                                        parallel::Communicator& comm) {
   env.set_outages(outages);
   SmallBodyEvalResult r;
   r.policy = policy.name();
@@ -104,9 +106,9 @@ SmallBodyEvalResult evaluate_small_body(SmallBodyEnv& env, SmallBodyPolicy& poli
   for (int i = 0; i < env.safety_shield().state_count(); ++i)
     r.rule_names.push_back(env.safety_shield().state_name(i));
   r.action_names = small_body_action_names(env.mdp().navigation_action);
-  r.episodes.reserve(static_cast<std::size_t>(episodes));
-  for (int i = 0; i < episodes; ++i)
-    r.episodes.push_back(run_small_body_episode(env, policy, seed + static_cast<std::uint64_t>(i)));
+  r.episodes = parallel::run_shared<SmallBodyEpisodeMetrics>(comm, episodes, "eval", [&](int i) {
+    return run_small_body_episode(env, policy, seed + static_cast<std::uint64_t>(i));
+  });
   return r;
 }
 

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "policy/env/small_body_env.hpp"
+#include "policy/parallel/communicator.hpp"
 
 namespace corvus::policy {
 
@@ -190,10 +191,12 @@ bool small_body_tracks_covariance_bins(const SmallBodyEnv& env);
 SmallBodyEpisodeMetrics run_small_body_episode(SmallBodyEnv& env, SmallBodyPolicy& policy,
                                                std::uint64_t seed);
 /// Sets `outages` on `env` (replacing any set before; none by default) and runs `episodes`
-/// episodes with seeds seed, seed+1, ...
+/// episodes with seeds seed, seed+1, ..., split over the ranks of `comm` (every rank returns all
+/// episodes in order).
 SmallBodyEvalResult evaluate_small_body(SmallBodyEnv& env, SmallBodyPolicy& policy, int episodes,
                                         std::uint64_t seed,
-                                        std::span<const sim::DsnOutage> outages = {});
+                                        std::span<const sim::DsnOutage> outages = {},
+                                        parallel::Communicator& comm = parallel::single_process());
 
 /// The Sec. IV.F bins summed over the episodes (empty when they were not kept).
 std::vector<SmallBodyCovarianceBin> pooled_covariance_bins(const SmallBodyEvalResult& result);

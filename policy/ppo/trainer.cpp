@@ -40,6 +40,7 @@
 #include "policy/ppo/trainer.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
@@ -47,15 +48,17 @@
 #include <mutex>
 #include <stdexcept>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "policy/network/actor_critic.hpp"
+#include "policy/parallel/byte_archive.hpp"
+#include "policy/parallel/communicator.hpp"
 #include "policy/ppo/ppo.hpp"
 #include "policy/ppo/trainer_io.hpp"
 #include "sim/base/code_version.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/random.hpp"
-
 
 namespace corvus::policy {
 namespace {
@@ -190,7 +193,9 @@ class WorkerPool {
 
 class ChunkedLoss {
  public:
-  ChunkedLoss(const ActorCritic& network, int minibatch_size, int chunk_size) : network_(&network) {
+  ChunkedLoss(const ActorCritic& network, int minibatch_size, int chunk_size,
+              parallel::Communicator& comm)
+      : network_(&network), comm_(&comm) {
     const NetworkSpec& spec = network.spec();
     for (int start = 0; start < minibatch_size; start += chunk_size) {
       const int n = std::min(chunk_size, minibatch_size - start);
@@ -207,7 +212,13 @@ class ChunkedLoss {
       gradients_.push_back(network.make_parameters());
       terms_.emplace_back();
     }
+    const ActorCriticParameters& g = gradients_.front();
+    stride_ = g.actor.size() + g.critic.size() + g.log_std.size() + kTerms;
+    if (comm.size() > 1) exchange_.resize(stride_ * static_cast<Eigen::Index>(chunks_.size()));
   }
+
+  /// Wall time spent in the exchanges of chunk gradients between ranks.
+  double exchange_seconds() const { return exchange_seconds_; }
 
   PpoLossTerms compute(const ActorCriticParameters& params, const PpoMinibatch& batch,
                        PpoLossConfig config, ActorCriticParameters& gradient, WorkerPool& pool) {
@@ -222,8 +233,9 @@ class ChunkedLoss {
     }
     const int count = static_cast<int>(chunks_.size());
     const int workers = pool.size();
+    const parallel::Share mine = parallel::share_of(count, comm_->rank(), comm_->size());
     pool.run([&](int w) {
-      for (int c = w; c < count; c += workers) {
+      for (int c = mine.begin + w; c < mine.end; c += workers) {
         PpoMinibatch& chunk = chunks_[static_cast<std::size_t>(c)];
         const Eigen::Index start = starts_[static_cast<std::size_t>(c)];
         const Eigen::Index size = chunk.advantages.size();
@@ -240,6 +252,7 @@ class ChunkedLoss {
             *network_, params, chunk, config, gradients_[static_cast<std::size_t>(c)]);
       }
     });
+    if (comm_->size() > 1) exchange(mine);
     PpoLossTerms total;
     gradient.spec = params.spec;
     for (int c = 0; c < count; ++c) {
@@ -268,7 +281,51 @@ class ChunkedLoss {
   }
 
  private:
+  // The ranks' chunks to every rank: chunk c's gradient and loss terms are row c of exchange_
+  // (actor, critic, log-std, then the kTerms terms), gathered in chunk order.
+  static constexpr Eigen::Index kTerms = 6;
+  void exchange(parallel::Share mine) {
+    using Clock = std::chrono::steady_clock;
+    const Clock::time_point start = Clock::now();
+    const auto row = [&](int c) { return exchange_.segment(stride_ * c, stride_); };
+    for (int c = mine.begin; c < mine.end; ++c) {
+      const ActorCriticParameters& g = gradients_[static_cast<std::size_t>(c)];
+      const PpoLossTerms& t = terms_[static_cast<std::size_t>(c)];
+      auto r = row(c);
+      Eigen::Index at = 0;
+      r.segment(at, g.actor.size()) = g.actor;
+      at += g.actor.size();
+      r.segment(at, g.critic.size()) = g.critic;
+      at += g.critic.size();
+      r.segment(at, g.log_std.size()) = g.log_std;
+      at += g.log_std.size();
+      r.segment(at, kTerms) << t.total, t.policy_loss, t.value_loss, t.entropy, t.approx_kl,
+          t.clip_fraction;
+    }
+    parallel::allgather_shares(*comm_, std::span<double>(exchange_.data(), exchange_.size()),
+                               static_cast<int>(chunks_.size()));
+    for (int c = 0; c < static_cast<int>(chunks_.size()); ++c) {
+      if (c >= mine.begin && c < mine.end) continue;
+      ActorCriticParameters& g = gradients_[static_cast<std::size_t>(c)];
+      PpoLossTerms& t = terms_[static_cast<std::size_t>(c)];
+      const auto r = row(c);
+      Eigen::Index at = 0;
+      g.actor = r.segment(at, g.actor.size());
+      at += g.actor.size();
+      g.critic = r.segment(at, g.critic.size());
+      at += g.critic.size();
+      g.log_std = r.segment(at, g.log_std.size());
+      at += g.log_std.size();
+      t = {r(at), r(at + 1), r(at + 2), r(at + 3), r(at + 4), r(at + 5)};
+    }
+    exchange_seconds_ += std::chrono::duration<double>(Clock::now() - start).count();
+  }
+
   const ActorCritic* network_;
+  parallel::Communicator* comm_;
+  Eigen::Index stride_ = 0;
+  Eigen::VectorXd exchange_;
+  double exchange_seconds_ = 0.0;
   std::vector<Eigen::Index> starts_;
   std::vector<PpoMinibatch> chunks_;
   std::vector<ActorCriticParameters> gradients_;
@@ -284,6 +341,13 @@ struct FinishedEpisode {
   int length = 0;
   std::vector<double> metrics;  ///< TrainingEnv::episode_metrics
 };
+
+template <class Archive, class Episode>
+void visit_fields(Archive& a, Episode& e) {
+  a(e.episode_return);
+  a(e.length);
+  a(e.metrics);
+}
 
 struct EnvSlot {
   std::unique_ptr<TrainingEnv> env;
@@ -446,12 +510,18 @@ PpoLossTerms chunked_ppo_loss_and_gradient(const ActorCritic& network,
   if (chunk_size < 1 || threads < 1)
     throw std::invalid_argument("chunked_ppo_loss_and_gradient: chunk_size and threads >= 1");
   WorkerPool pool(threads);
-  ChunkedLoss loss(network, static_cast<int>(batch.advantages.size()), chunk_size);
+  ChunkedLoss loss(network, static_cast<int>(batch.advantages.size()), chunk_size,
+                   parallel::single_process());
   return loss.compute(params, batch, config, gradient, pool);
 }
 
-TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_env,
-                      const TrainerOptions& options) {
+namespace {
+
+/// train_ppo on the ranks of `comm`; sets `setup_agreed` once every rank has got through the
+/// setup (after which a failure is one rank's own).
+TrainResult train_on_ranks(const TrainConfig& config, const TrainingEnvFactory& make_env,
+                           const TrainerOptions& options, parallel::Communicator& comm,
+                           bool& setup_agreed) {
   using Clock = std::chrono::steady_clock;
   if (options.threads < 1) throw std::invalid_argument("train: threads must be at least 1");
   const std::uint64_t seed = options.seed;
@@ -459,19 +529,32 @@ TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_
   const int steps = config.rollout_steps;
   const long long num_updates = config.num_updates();
   const long long batch = config.batch_size();
+  const int ranks = comm.size();
+  const bool writer = comm.rank() == 0;  // rank 0 alone writes files and prints
+  if (ranks > num_envs) {
+    throw config::ConfigError(config.source + ": num_envs: " + std::to_string(num_envs) +
+                              " environments cannot be shared by " + std::to_string(ranks) +
+                              " ranks (every rank steps at least one)");
+  }
+  // This rank's environments.
+  const parallel::Share own = parallel::share_of(num_envs, comm.rank(), ranks);
 
   // --- The environments (CleanRL: gym.vector.SyncVectorEnv; here num_envs TrainingEnvs). -------
+  // Every rank keeps a slot per environment (the generators and counters of all of them go into
+  // checkpoints) and builds only its own.
   std::vector<EnvSlot> envs(static_cast<std::size_t>(num_envs));
   for (int e = 0; e < num_envs; ++e) {
     EnvSlot& slot = envs[static_cast<std::size_t>(e)];
+    slot.action_rng.reseed(derive_seed(seed, Stream::env_actions, static_cast<std::uint64_t>(e)));
+    if (e < own.begin || e >= own.end) continue;
     slot.env = make_env(e);
     if (!slot.env) throw std::invalid_argument("train: the environment factory returned nothing");
-    if (e > 0) check_env_matches(*slot.env, *envs[0].env, e);
-    slot.action_rng.reseed(derive_seed(seed, Stream::env_actions, static_cast<std::uint64_t>(e)));
+    if (e > own.begin)
+      check_env_matches(*slot.env, *envs[static_cast<std::size_t>(own.begin)].env, e);
     slot.observation.assign(static_cast<std::size_t>(slot.env->observation_size()), 0.0);
     slot.normalized.assign(slot.observation.size(), 0.0);
   }
-  const TrainingEnv& env0 = *envs[0].env;
+  const TrainingEnv& env0 = *envs[static_cast<std::size_t>(own.begin)].env;
   if (env0.scenario() != config.scenario) {
     throw config::ConfigError(config.source + ": scenario: " + config::quote(config.scenario) +
                               " but the environment is " + config::quote(env0.scenario()));
@@ -485,7 +568,8 @@ TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_
   for (std::size_t k = 0; k < config.schedules.size(); ++k) {
     const ParameterSchedule& s = config.schedules[k];
     try {
-      for (EnvSlot& slot : envs) slot.env->set_parameter(s.parameter, s.value_at(0.0));
+      for (EnvSlot& slot : envs)
+        if (slot.env) slot.env->set_parameter(s.parameter, s.value_at(0.0));
     } catch (const std::invalid_argument& error) {
       throw config::ConfigError(config.source + ": schedules[" + std::to_string(k) +
                                 "].parameter: " + error.what());
@@ -564,38 +648,67 @@ TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_
     f.code_version = code_version;
     return f;
   };
+  // Every rank's generators and episode counters to every rank (4 state words and the counter of
+  // each environment), for the checkpoint.
+  const auto gather_env_states = [&] {
+    if (ranks == 1) return;
+    constexpr std::size_t words = 5;
+    std::vector<std::uint64_t> states(static_cast<std::size_t>(num_envs) * words);
+    for (int e = own.begin; e < own.end; ++e) {
+      const EnvSlot& slot = envs[static_cast<std::size_t>(e)];
+      const std::array<std::uint64_t, 4> state = slot.action_rng.state();
+      std::copy(state.begin(), state.end(),
+                states.begin() + static_cast<std::ptrdiff_t>(e * words));
+      states[e * words + 4] = static_cast<std::uint64_t>(slot.episodes);
+    }
+    parallel::allgather_shares(comm, std::span<std::uint64_t>(states), num_envs);
+    for (int e = 0; e < num_envs; ++e) {
+      if (e >= own.begin && e < own.end) continue;
+      EnvSlot& slot = envs[static_cast<std::size_t>(e)];
+      std::array<std::uint64_t, 4> state{};
+      std::copy_n(states.begin() + static_cast<std::ptrdiff_t>(e * words), 4, state.begin());
+      slot.action_rng.set_state(state);
+      slot.episodes = static_cast<long long>(states[e * words + 4]);
+    }
+  };
   const auto write_checkpoint = [&] {
     if (options.checkpoint_path.empty()) return;
+    gather_env_states();
+    if (!writer) return;
     std::vector<sim::Random> env_rngs;
     std::vector<long long> env_episodes;
     for (const EnvSlot& slot : envs) {
       env_rngs.push_back(slot.action_rng);
       env_episodes.push_back(slot.episodes);
     }
-    const TrainerCheckpointState state{
-        .adam_actor = adam_actor,
-        .adam_critic = adam_critic,
-        .adam_log_std = adam_log_std,
-        .reward_scaling_stats =
-            Eigen::Vector3d(return_stats.mean, return_stats.var, return_stats.count),
-        .updates = update,
-        .steps = global_step,
-        .trainer_rng = shuffle_rng,
-        .env_rngs = std::move(env_rngs),
-        .env_episodes = std::move(env_episodes)};
+    const TrainerCheckpointState state{.adam_actor = adam_actor,
+                                       .adam_critic = adam_critic,
+                                       .adam_log_std = adam_log_std,
+                                       .reward_scaling_stats = Eigen::Vector3d(
+                                           return_stats.mean, return_stats.var, return_stats.count),
+                                       .updates = update,
+                                       .steps = global_step,
+                                       .trainer_rng = shuffle_rng,
+                                       .env_rngs = std::move(env_rngs),
+                                       .env_episodes = std::move(env_episodes)};
     write_trainer_checkpoint(make_policy_file(), state, seed, options.checkpoint_path);
   };
-  TrainingLog log(options.log_path, resuming, metric_names);
+  TrainingLog log(writer ? options.log_path : std::string(), resuming, metric_names);
+  // Every rank is through the setup: from here on a failure is one rank's own.
+  parallel::agree_on_failure(comm, nullptr);
+  setup_agreed = true;
 
   // --- First episodes (a resumed run starts fresh ones too: see the top of this file). --------
   const auto progress_at = [&](long long step) {
     return static_cast<double>(step) / static_cast<double>(config.total_steps);
   };
-  for (int e = 0; e < num_envs; ++e)
+  for (int e = own.begin; e < own.end; ++e)
     start_episode(envs[static_cast<std::size_t>(e)], e, seed, config, progress_at(global_step));
 
-  // --- Threads: worker w steps the contiguous env range [w E / W, (w+1) E / W). ---------------
-  WorkerPool pool(std::min(options.threads, num_envs));
+  // --- Threads: worker w of W steps the contiguous range [w n / W, (w+1) n / W) of this rank's n
+  // environments.
+  // ----------------------------------------------------------------------------------
+  WorkerPool pool(std::min(options.threads, own.count()));
   std::vector<PolicyInference> inference;
   for (int w = 0; w < pool.size(); ++w) inference.emplace_back(network, params);
 
@@ -610,7 +723,38 @@ TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_
   mb.advantages.resize(minibatch_size);
   mb.returns.resize(minibatch_size);
   std::vector<int> indices(static_cast<std::size_t>(rollout.n));
-  ChunkedLoss loss(network, minibatch_size, gradient_chunk_size);
+  ChunkedLoss loss(network, minibatch_size, gradient_chunk_size, comm);
+  // The rollout columns of every rank to every rank, and the episodes that ended in them.
+  const auto exchange_rollout = [&] {
+    const auto all = [&](auto& m) {
+      using T = std::remove_reference_t<decltype(*m.data())>;
+      parallel::allgather_shares(comm, std::span<T>(m.data(), static_cast<std::size_t>(m.size())),
+                                 num_envs);
+    };
+    all(rollout.obs);
+    all(rollout.discrete);
+    all(rollout.continuous);
+    all(rollout.log_probs);
+    all(rollout.values);
+    all(rollout.next_values);
+    all(rollout.rewards);
+    all(rollout.discounted_returns);
+    all(rollout.env_obs_mean);
+    all(rollout.env_obs_var);
+    const std::size_t n = static_cast<std::size_t>(rollout.n);
+    parallel::allgather_shares(comm, std::span<bool>(rollout.terminated.get(), n), num_envs);
+    parallel::allgather_shares(comm, std::span<bool>(rollout.episode_end.get(), n), num_envs);
+    parallel::ByteWriter mine;
+    for (int e = own.begin; e < own.end; ++e) mine(envs[static_cast<std::size_t>(e)].finished);
+    const std::vector<std::vector<std::byte>> theirs = comm.allgather(mine.bytes());
+    for (int r = 0; r < ranks; ++r) {
+      if (r == comm.rank()) continue;
+      parallel::ByteReader reader(theirs[static_cast<std::size_t>(r)]);
+      const parallel::Share share = parallel::share_of(num_envs, r, ranks);
+      for (int e = share.begin; e < share.end; ++e)
+        reader(envs[static_cast<std::size_t>(e)].finished);
+    }
+  };
 
   TrainResult result;
   const Clock::time_point run_start = Clock::now();
@@ -629,13 +773,18 @@ TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_
     for (EnvSlot& slot : envs) slot.finished.clear();
     const int workers = pool.size();
     pool.run([&](int w) {
-      for (int e = w * num_envs / workers; e < (w + 1) * num_envs / workers; ++e) {
+      for (int e = own.begin + w * own.count() / workers;
+           e < own.begin + (w + 1) * own.count() / workers; ++e) {
         collect(envs[static_cast<std::size_t>(e)], e, inference[static_cast<std::size_t>(w)],
                 frozen, config, seed, progress, rollout);
       }
     });
     global_step += batch;
     const Clock::time_point rollout_end = Clock::now();
+    if (ranks > 1) {
+      exchange_rollout();
+      result.exchange_seconds += std::chrono::duration<double>(Clock::now() - rollout_end).count();
+    }
 
     // 2. Statistics, merged in env order. The observation normaliser changes only between
     //    rollouts. Reward scaling (Engstrom et al. 2020, "Implementation Matters", Sec. 3):
@@ -734,7 +883,7 @@ TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_
     const double n_mb = std::max(minibatches_done, 1);
     const double mean_return = mean_or_nan(episode_returns);
     result.last_mean_return = mean_return;
-    if (log.is_open()) {
+    if (writer && log.is_open()) {
       std::vector<double> metric_means;
       for (const std::vector<double>& m : episode_metrics) metric_means.push_back(mean_or_nan(m));
       log.write({.update = update,
@@ -747,7 +896,8 @@ TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_
                  .learning_rate = learning_rate,
                  .steps_per_s = static_cast<double>(batch) / update_seconds});
     }
-    if (options.progress && (update % config.log_every_updates == 0 || update == num_updates)) {
+    if (writer && options.progress &&
+        (update % config.log_every_updates == 0 || update == num_updates)) {
       const double eta = static_cast<double>(num_updates - update) * run_seconds /
                          static_cast<double>(update - first_update);
       std::fprintf(
@@ -760,7 +910,12 @@ TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_
           duration_text(eta).c_str());
       std::fflush(options.progress);
     }
-    const bool stopping = options.stop != nullptr && options.stop->load();
+    bool stopping = options.stop != nullptr && options.stop->load();
+    if (ranks > 1) {  // the run stops when any rank is asked to
+      const std::byte flag = stopping ? std::byte{1} : std::byte{0};
+      for (const std::vector<std::byte>& f : comm.allgather(std::span<const std::byte>(&flag, 1)))
+        stopping = stopping || (!f.empty() && f[0] != std::byte{0});
+    }
     if (stopping && update < num_updates) {
       write_checkpoint();
       result.interrupted = true;
@@ -775,11 +930,43 @@ TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_
   result.steps = global_step;
   result.updates = update;
   result.policy = make_policy_file();
+  result.run_updates = update - first_update;
+  result.run_seconds = std::chrono::duration<double>(Clock::now() - run_start).count();
+  result.rollout_seconds = rollout_seconds;
+  result.exchange_seconds += loss.exchange_seconds();
   if (!result.interrupted) {
     write_checkpoint();
-    if (!options.out_path.empty()) save_policy_file(result.policy, options.out_path);
+    if (writer && !options.out_path.empty()) save_policy_file(result.policy, options.out_path);
   }
   return result;
+}
+
+}  // namespace
+
+TrainResult train_ppo(const TrainConfig& config, const TrainingEnvFactory& make_env,
+                      const TrainerOptions& options) {
+  parallel::Communicator& comm =
+      options.communicator != nullptr ? *options.communicator : parallel::single_process();
+  bool setup_agreed = false;
+  try {
+    return train_on_ranks(config, make_env, options, comm, setup_agreed);
+  } catch (...) {
+    if (comm.size() == 1) throw;
+    // A failure in the setup is agreed on (every rank throws the same error, rank 0 reports it);
+    // one in training is this rank's alone: it ends the run, naming the rank.
+    if (!setup_agreed) parallel::agree_on_failure(comm, std::current_exception());
+    std::string what = "unknown exception";
+    try {
+      throw;
+    } catch (const std::exception& e) {
+      what = e.what();
+    } catch (...) {
+    }
+    comm.abort_run("corvus train: rank " + std::to_string(comm.rank()) + " of " +
+                       std::to_string(comm.size()) + " failed: " + what,
+                   1);
+    throw;  // not reached: abort_run does not return
+  }
 }
 
 }  // namespace corvus::policy

@@ -7,6 +7,12 @@
 // count, because every random draw comes from a stream owned by one environment or by the
 // trainer, every environment is stepped by exactly one thread, and every reduction over
 // environments (normalisation statistics, episode records) runs afterwards in environment order.
+//
+// Ranks (`mpirun -np R corvus train`): rank r steps the environments share_of(num_envs, r, R) and
+// computes the gradient chunks share_of(chunks, r, R) of every minibatch; the rollout columns and
+// the chunk gradients are exchanged (allgather) and every rank then does the same reductions in
+// the same order, so the parameters are the same bits on every rank and for every R. Rank 0 alone
+// writes the policy, the checkpoints and the log, and prints.
 #pragma once
 
 #include <atomic>
@@ -19,6 +25,7 @@
 #include <string>
 
 #include "policy/env/training_env.hpp"
+#include "policy/parallel/communicator.hpp"
 #include "policy/policy_file.hpp"
 #include "policy/ppo/ppo.hpp"
 #include "policy/ppo/train_config.hpp"
@@ -41,6 +48,8 @@ struct TrainerOptions {
   /// Polled after every update: when it reads true the trainer writes a checkpoint and returns
   /// with `interrupted` set (the SIGINT path of `corvus train`).
   const std::atomic<bool>* stop = nullptr;
+  /// The ranks of the run (nullptr = this process alone). Never changes results.
+  parallel::Communicator* communicator = nullptr;
 };
 
 struct TrainResult {
@@ -49,6 +58,12 @@ struct TrainResult {
   long long updates = 0;  ///< PPO updates done in total
   bool interrupted = false;
   double last_mean_return = std::numeric_limits<double>::quiet_NaN();  ///< last update's
+  /// Wall time of this run (this call: resumed updates not included), in its rollouts and in the
+  /// exchanges between ranks (the rollout columns and the chunk gradients; 0 for one process).
+  long long run_updates = 0;  ///< updates done by this call
+  double run_seconds = 0.0;
+  double rollout_seconds = 0.0;
+  double exchange_seconds = 0.0;
 };
 
 /// Trains a policy. Throws config::ConfigError (one line naming the file and key) for problems

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <atomic>
+#include <barrier>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -12,9 +13,11 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "policy/network/actor_critic.hpp"
+#include "policy/parallel/communicator.hpp"
 #include "policy/policy_file.hpp"
 #include "policy/ppo/ppo.hpp"
 #include "policy/ppo/train_config.hpp"
@@ -295,6 +298,143 @@ PpoMinibatch random_minibatch(const NetworkSpec& spec, int size, sim::Random& rn
     b.returns(j) = rng.normal();
   }
   return b;
+}
+
+/// R ranks as R threads of this process, exchanging through shared slots between two barriers:
+/// the communicator the trainer gets from MPI, without MPI (so the sanitizer build runs the
+/// ranks' code paths too).
+class ThreadRanks {
+ public:
+  explicit ThreadRanks(int size) : barrier_(size), slots_(static_cast<std::size_t>(size)) {
+    for (int r = 0; r < size; ++r) ranks_.push_back(std::make_unique<Rank>(*this, r));
+  }
+  parallel::Communicator& rank(int r) { return *ranks_[static_cast<std::size_t>(r)]; }
+  int size() const { return static_cast<int>(ranks_.size()); }
+
+ private:
+  class Rank final : public parallel::Communicator {
+   public:
+    Rank(ThreadRanks& all, int rank) : all_(&all), rank_(rank) {}
+    int rank() const override { return rank_; }
+    int size() const override { return all_->size(); }
+    void allgather_in_place(std::span<std::byte> buffer, std::span<const int> counts,
+                            std::span<const int> displacements) override {
+      const auto r = static_cast<std::size_t>(rank_);
+      const auto all = allgather(buffer.subspan(static_cast<std::size_t>(displacements[r]),
+                                                static_cast<std::size_t>(counts[r])));
+      for (std::size_t k = 0; k < all.size(); ++k)
+        std::copy(all[k].begin(), all[k].end(), buffer.begin() + displacements[k]);
+    }
+    std::vector<std::vector<std::byte>> allgather(std::span<const std::byte> mine) override {
+      all_->slots_[static_cast<std::size_t>(rank_)].assign(mine.begin(), mine.end());
+      all_->barrier_.arrive_and_wait();
+      std::vector<std::vector<std::byte>> out = all_->slots_;
+      all_->barrier_.arrive_and_wait();
+      return out;
+    }
+    [[noreturn]] void abort_run(std::string_view line, int) override {
+      std::fprintf(stderr, "%.*s\n", static_cast<int>(line.size()), line.data());
+      std::abort();
+    }
+
+   private:
+    ThreadRanks* all_;
+    int rank_;
+  };
+  std::barrier<> barrier_;
+  std::vector<std::vector<std::byte>> slots_;
+  std::vector<std::unique_ptr<Rank>> ranks_;
+};
+
+/// Trains on `ranks` thread ranks with `threads` threads each; rank 0 writes options.out_path.
+void train_on_thread_ranks(const TrainConfig& config, const TrainingEnvFactory& factory,
+                           const TrainerOptions& options, int ranks) {
+  ThreadRanks world(ranks);
+  std::vector<std::thread> threads;
+  for (int r = 0; r < ranks; ++r) {
+    threads.emplace_back([&, r] {
+      TrainerOptions o = options;
+      o.communicator = &world.rank(r);
+      train_ppo(config, factory, o);
+    });
+  }
+  for (std::thread& t : threads) t.join();
+}
+
+TEST(PpoTrainer, SameFileOnAnyNumberOfRanks) {
+  // The categorical bandit (5 envs: 5 / 3+2 / 2+2+1 / 1+1+1+2 a rank; one 320-sample minibatch:
+  // chunks 128, 128, 64, spread 3 / 1+2 / 1+1+1 / 0+1+1+1) and the Gaussian reach (log-std in the
+  // exchanged gradients, continuous actions in the exchanged rollout).
+  const std::filesystem::path dir = temp_dir();
+  const TrainConfig bandit = parse_train_config_text(
+      bandit_config(5 * 64 * 4, "reward_scaling: true\ncheckpoint_every_updates: 2\n", 5, 1),
+      "bandit.yaml", toy_scenarios);
+  const TrainConfig reach = parse_train_config_text(
+      "scenario: toy_reach\ntotal_steps: 1280\nnum_envs: 5\nrollout_steps: 64\nepochs: 2\n"
+      "num_minibatches: 1\nnetwork: {hidden: [16, 16], activation: tanh, initial_log_std: -0.5}\n",
+      "reach.yaml", toy_scenarios);
+  ASSERT_EQ(bandit.minibatch_size(), 320);
+  const TrainingEnvFactory bandits = [](int) { return std::make_unique<BanditEnv>(4); };
+  const TrainingEnvFactory reaches = [](int) { return std::make_unique<ReachEnv>(); };
+  for (const auto& [name, config, factory] :
+       {std::tuple{"bandit", bandit, bandits}, std::tuple{"reach", reach, reaches}}) {
+    TrainerOptions one = quiet(31, 1);
+    one.out_path = (dir / (std::string(name) + "_one.policy")).string();
+    one.checkpoint_path = one.out_path + ".ckpt";
+    train_ppo(config, factory, one);
+    const std::string expected = read_bytes(one.out_path);
+    ASSERT_FALSE(expected.empty());
+    for (const int ranks : {1, 2, 3, 4}) {
+      for (const int threads : {1, 2}) {
+        TrainerOptions o = quiet(31, threads);
+        o.out_path = (dir / (std::string(name) + "_r" + std::to_string(ranks) + "_t" +
+                             std::to_string(threads) + ".policy"))
+                         .string();
+        o.checkpoint_path = o.out_path + ".ckpt";
+        train_on_thread_ranks(config, factory, o, ranks);
+        EXPECT_EQ(read_bytes(o.out_path), expected)
+            << name << ": " << ranks << " ranks, " << threads << " threads";
+        EXPECT_EQ(read_bytes(o.checkpoint_path), read_bytes(one.checkpoint_path))
+            << name << ": the checkpoint on " << ranks << " ranks";
+      }
+    }
+  }
+  // A checkpoint of 3 ranks resumes on 2 ranks as in one process.
+  const TrainConfig longer = parse_train_config_text(
+      bandit_config(5 * 64 * 6, "reward_scaling: true\n", 5, 1), "bandit.yaml", toy_scenarios);
+  TrainerOptions resumed_one = quiet(31, 1);
+  resumed_one.resume_path = (dir / "bandit_r3_t1.policy.ckpt").string();
+  resumed_one.out_path = (dir / "resumed_one.policy").string();
+  train_ppo(longer, bandits, resumed_one);
+  TrainerOptions resumed_two = resumed_one;
+  resumed_two.out_path = (dir / "resumed_two.policy").string();
+  train_on_thread_ranks(longer, bandits, resumed_two, 2);
+  EXPECT_EQ(read_bytes(resumed_one.out_path), read_bytes(resumed_two.out_path));
+  EXPECT_NE(read_bytes(resumed_one.out_path), read_bytes(dir / "bandit_one.policy"));
+  // More ranks than environments is refused, on every rank alike, before anything is written.
+  TrainerOptions too_many = quiet(31, 1);
+  too_many.out_path = (dir / "too_many.policy").string();
+  ThreadRanks six(6);
+  std::vector<std::string> errors(6);
+  std::vector<std::thread> threads;
+  for (int r = 0; r < 6; ++r) {
+    threads.emplace_back([&, r] {
+      TrainerOptions o = too_many;
+      o.communicator = &six.rank(r);
+      try {
+        train_ppo(bandit, bandits, o);
+      } catch (const config::ConfigError& e) {
+        errors[static_cast<std::size_t>(r)] = e.what();
+      }
+    });
+  }
+  for (std::thread& t : threads) t.join();
+  for (const std::string& e : errors)
+    EXPECT_EQ(e,
+              "bandit.yaml: num_envs: 5 environments cannot be shared by 6 ranks (every rank "
+              "steps at least one)");
+  EXPECT_FALSE(std::filesystem::exists(too_many.out_path));
+  std::filesystem::remove_all(dir);
 }
 
 TEST(PpoTrainer, ChunkedGradientIsTheMinibatchGradientWhateverTheThreads) {
