@@ -15,6 +15,7 @@
 #include "nodes/corvus/commands.hpp"
 #include "nodes/corvus/dds_bench.hpp"
 #include "nodes/corvus/low_thrust_bench.hpp"
+#include "nodes/corvus/mpi_world.hpp"
 #include "nodes/corvus/small_body_bench.hpp"
 #include "nodes/corvus/train_bench.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
@@ -193,6 +194,7 @@ Command add_bench_command(CLI::App& app) {
   auto train_opts = std::make_shared<TrainBenchOptions>();
   train_opts->config_file = default_train_bench_config_file();
   train_opts->mpiexec = default_mpiexec();
+  if (!built_with_mpi()) train_opts->ranks.clear();  // the rows of one process only
   CLI::App* train_cmd = cmd->add_subcommand(
       "train",
       "`corvus train`'s steps per second for each number of MPI ranks and threads, the cost of "

@@ -116,6 +116,7 @@ Command add_train_command(CLI::App& app) {
     policy::TrainerOptions options;
     parallel::agreed_phase(comm, [&] {
       config = policy::load_train_config(opts->config, policy::training_scenarios());
+    policy::check_ranks_share_envs(config, comm.size());
       if (config.scenario != opts->scenario) {
         throw config::ConfigError("--scenario " + opts->scenario + ": " + opts->config +
                                   " is a config for scenario " + config::quote(config.scenario));

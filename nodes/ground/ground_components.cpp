@@ -195,8 +195,11 @@ std::string SmallBodyGroundComponent::revision_line() const {
 void SmallBodyGroundComponent::fill_schedule() {
   schedule_.header().step(step_);
   schedule_.header().sim_time_ns(sim_time_ns_);
-  graph::fill_small_body_schedule(plan_.windows(), plan_.revision(), plan_.outages_in_force(),
-                                  data_rate_bps_, min_elevation_rad_, schedule_);
+  std::vector<graph::ScheduledOutage> outages;
+  for (const OutageNotice& o : plan_.outages())
+    outages.push_back({o.id, sim::DsnOutage{o.stations, o.start_s, o.end_s}});
+  graph::fill_small_body_schedule(plan_.windows(), plan_.revision(), outages, data_rate_bps_,
+                                  min_elevation_rad_, schedule_);
 }
 
 }  // namespace corvus::ground

@@ -19,6 +19,7 @@ GroundSchedule::GroundSchedule(const sim::small_body::DsnSchedule& prescribed,
 }
 
 bool GroundSchedule::apply(const OutageNotice& notice) {
+  const std::vector<OutageNotice> outages_before = outages_;
   const auto same = [&](const OutageNotice& o) { return o.id == notice.id; };
   const auto found = std::find_if(outages_.begin(), outages_.end(), same);
   if (notice.cancelled) {
@@ -38,7 +39,14 @@ bool GroundSchedule::apply(const OutageNotice& notice) {
   }
   const std::vector<DownlinkWindow> before = published_;
   rebuild();
+  const bool outages_changed =
+      !std::equal(outages_before.begin(), outages_before.end(), outages_.begin(), outages_.end(),
+                  [](const OutageNotice& a, const OutageNotice& b) {
+                    return a.id == b.id && a.stations == b.stations && a.start_s == b.start_s &&
+                           a.end_s == b.end_s;
+                  });
   const bool changed =
+      outages_changed ||
       !std::equal(before.begin(), before.end(), published_.begin(), published_.end(),
                   [](const DownlinkWindow& a, const DownlinkWindow& b) {
                     return a.start_s == b.start_s && a.end_s == b.end_s && a.stations == b.stations;

@@ -34,14 +34,16 @@ class GroundSchedule {
   /// `prescribed`: the scenario's schedule (sim::dsn_schedule_of: its windows and passes).
   GroundSchedule(const sim::small_body::DsnSchedule& prescribed, double publish_until_s);
 
-  /// Applies a notice; returns true if the published windows changed. Throws
+  /// Applies a notice; returns true if the published windows or the outages in force changed. Throws
   /// std::invalid_argument for end <= start or more than max_dsn_outages outages in force.
   bool apply(const OutageNotice& notice);
 
   /// The windows to publish, in time order (each with its stations, 0 when dropped).
   std::span<const sim::small_body::DownlinkWindow> windows() const { return published_; }
   int outages_in_force() const { return static_cast<int>(outages_.size()); }
-  /// Bumped by every change of the published windows.
+  /// The outages in force, in the order they were first applied.
+  std::span<const OutageNotice> outages() const { return outages_; }
+  /// Bumped by every change of the published windows or of the outages in force.
   std::uint32_t revision() const { return revision_; }
 
  private:

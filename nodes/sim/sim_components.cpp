@@ -183,6 +183,7 @@ void SmallBodySimComponent::on_latched(const msg::Schedule& schedule, graph::Nod
 
 void SmallBodySimComponent::fly_schedule(const msg::Schedule& schedule) {
   world_.set_downlink_windows(graph::schedule_windows(schedule));
+  outages_ = graph::schedule_outages(schedule);
   revision_ = schedule.revision();
 }
 

@@ -146,6 +146,8 @@ class SmallBodySimComponent {
   void fly_schedule(const msg::Schedule& schedule);
   /// The sim has a schedule to fly (the episode cannot start without one).
   bool ready_to_start() const { return revision_.has_value(); }
+  /// The outages in force of the schedule flown, as the ground lists them (the summary's record).
+  const std::vector<DsnOutage>& outages() const { return outages_; }
 
   void reset(std::uint64_t seed);
   void fill_boundary(SimBoundary& out, bool episode_done) const;
@@ -185,6 +187,7 @@ class SmallBodySimComponent {
   /// The executive's logic, which check_step replays on the sim's state (scratch).
   mutable executive::SmallBodyExecutive checker_;
   std::optional<std::uint32_t> revision_;
+  std::vector<DsnOutage> outages_;
   SmallBodyConfiguration held_;
   std::uint64_t seed_ = 0;
   double waypoint_change_time_s_ = 0.0;  // the executive's record: the 8000-s rule's clock

@@ -101,7 +101,7 @@ EpisodeSummary SmallBodySimMission::finish_episode() {
   result.observation =
       std::string(policy::small_body_observation_variant_name(setup().mdp.observation));
   result.navigation_action = setup().mdp.navigation_action;
-  result.outages = {};  // the ground's schedule is flown, not outages (it holds their effect)
+  result.outages = outages();  // the outages of the schedule flown last, as the ground took them
   result.probabilities = true;
   result.covariance_bins = covariance_bins_;
   result.shield_enabled = shield_enabled();

@@ -1,6 +1,7 @@
 #include "nodes/step/small_body_messages.hpp"
 
 #include <cmath>
+#include <limits>
 #include <cstdint>
 
 #include "nodes/step/message_checks.hpp"
@@ -204,6 +205,16 @@ std::optional<std::string> check_small_body_schedule(const msg::Schedule& m) {
       return "window " + std::to_string(k) + ": station_mask out of range";
     previous_end = w.end_ns();
   }
+  if (m.outages_applied() != m.outages().size())
+    return "outages_applied " + std::to_string(m.outages_applied()) + " but " +
+           std::to_string(m.outages().size()) + " outages listed";
+  for (std::size_t k = 0; k < m.outages().size(); ++k) {
+    const msg::OutageInForce& o = m.outages()[k];
+    if (o.station_mask() == 0 || o.station_mask() > sim::small_body::all_dsn_stations)
+      return "outage " + std::to_string(k) + ": station_mask out of range";
+    if (o.start_ns() < 0 || (o.end_ns() != -1 && o.end_ns() <= o.start_ns()))
+      return "outage " + std::to_string(k) + ": end not after start";
+  }
   return std::nullopt;
 }
 
@@ -364,10 +375,19 @@ policy::SmallBodyObservationInputs small_body_observation_inputs(const msg::Esti
 // ---- ground ------------------------------------------------------------------------------------
 
 void fill_small_body_schedule(std::span<const sim::small_body::DownlinkWindow> windows,
-                              std::uint32_t revision, int outages_applied, double data_rate_bps,
-                              double min_elevation_rad, msg::Schedule& m) {
+                              std::uint32_t revision, std::span<const ScheduledOutage> outages,
+                              double data_rate_bps, double min_elevation_rad, msg::Schedule& m) {
   m.revision(revision);
-  m.outages_applied(static_cast<std::uint32_t>(outages_applied));
+  m.outages_applied(static_cast<std::uint32_t>(outages.size()));
+  m.outages().resize(outages.size());
+  for (std::size_t k = 0; k < outages.size(); ++k) {
+    msg::OutageInForce& o = m.outages()[k];
+    o.outage_id(outages[k].id);
+    o.station_mask(outages[k].outage.stations);
+    o.start_ns(std::llround(outages[k].outage.start_s * 1e9));
+    o.end_ns(std::isfinite(outages[k].outage.end_s) ? std::llround(outages[k].outage.end_s * 1e9)
+                                                    : -1);
+  }
   m.windows().resize(windows.size());
   for (std::size_t k = 0; k < windows.size(); ++k) {
     msg::ContactWindow& w = m.windows()[k];
@@ -378,6 +398,18 @@ void fill_small_body_schedule(std::span<const sim::small_body::DownlinkWindow> w
     w.data_rate_bps(data_rate_bps);
     w.station_mask(windows[k].stations);
   }
+}
+
+std::vector<sim::DsnOutage> schedule_outages(const msg::Schedule& m) {
+  std::vector<sim::DsnOutage> out(m.outages().size());
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    const msg::OutageInForce& o = m.outages()[k];
+    out[k].stations = static_cast<sim::small_body::StationMask>(o.station_mask());
+    out[k].start_s = static_cast<double>(o.start_ns()) / 1e9;
+    out[k].end_s = o.end_ns() < 0 ? std::numeric_limits<double>::infinity()
+                                  : static_cast<double>(o.end_ns()) / 1e9;
+  }
+  return out;
 }
 
 std::vector<sim::small_body::DownlinkWindow> schedule_windows(const msg::Schedule& m) {

@@ -84,11 +84,18 @@ policy::SmallBodyObservationInputs small_body_observation_inputs(const msg::Esti
                                                                  double ground_station_indicator);
 
 // ---- ground -> /ground/schedule -----------------------------------------------------------------
-/// Windows in sim seconds <-> the message (ns; whole seconds survive the round trip exactly).
+/// An outage in force as the schedule carries it (sim seconds; end infinity: until further notice).
+struct ScheduledOutage {
+  std::uint32_t id = 0;
+  sim::DsnOutage outage;
+};
+/// Windows and outages in sim seconds <-> the message (ns; whole seconds survive the round trip
+/// exactly).
 void fill_small_body_schedule(std::span<const sim::small_body::DownlinkWindow> windows,
-                              std::uint32_t revision, int outages_applied, double data_rate_bps,
-                              double min_elevation_rad, msg::Schedule& m);
+                              std::uint32_t revision, std::span<const ScheduledOutage> outages,
+                              double data_rate_bps, double min_elevation_rad, msg::Schedule& m);
 std::vector<sim::small_body::DownlinkWindow> schedule_windows(const msg::Schedule& m);
+std::vector<sim::DsnOutage> schedule_outages(const msg::Schedule& m);
 
 // ---- executive -> /fsw/config -------------------------------------------------------------------
 struct SmallBodyRecord {

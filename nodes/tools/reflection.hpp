@@ -321,12 +321,21 @@ void reflect(M& m, V&& v) {
   CORVUS_FIELD(station_mask);
 }
 
+template <MessageOf<msg::OutageInForce> M, class V>
+void reflect(M& m, V&& v) {
+  CORVUS_FIELD(outage_id);
+  CORVUS_FIELD(station_mask);
+  CORVUS_FIELD(start_ns);
+  CORVUS_FIELD(end_ns);
+}
+
 template <MessageOf<msg::Schedule> M, class V>
 void reflect(M& m, V&& v) {
   CORVUS_FIELD(header);
   CORVUS_FIELD(revision);
   CORVUS_FIELD(outages_applied);
   CORVUS_FIELD(windows);
+  CORVUS_FIELD(outages);
 }
 
 template <MessageOf<msg::Outage> M, class V>

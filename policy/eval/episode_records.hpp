@@ -1,6 +1,7 @@
 // The fields of each per-episode record of `corvus eval`, listed once for the exchange of
 // episodes between MPI ranks (policy/parallel/byte_archive.hpp). A field left off a list is a
-// field the ranks would lose: the MPI tests compare the whole evaluation JSON of 1, 2 and 3 ranks.
+// field the ranks would lose: the MPI tests compare the whole evaluation JSON of 1, 2 and 3 ranks,
+// and the sizes below stop the build when a record gains a field.
 #pragma once
 
 #include "policy/eval/earth_imaging_eval.hpp"
@@ -53,5 +54,15 @@ void visit_fields(A& a,
   a(m.missed_thrust_steps), a(m.missed_thrust_start), a(m.impulse_m_s), a(m.delta_v_m_s);
   a(m.position_au), a(m.trajectory_hash);
 }
+
+// A field added to a record changes its size: these fail the build until the field is added to the
+// list above too (x86-64 with GCC's layout, the platform corvus builds on).
+#if defined(__x86_64__) && defined(__GLIBCXX__)
+static_assert(sizeof(EarthImagingEpisodeMetrics) == 152, "list the new field in visit_fields");
+static_assert(sizeof(SmallBodyWindowMetrics) == 104, "list the new field in visit_fields");
+static_assert(sizeof(SmallBodyCovarianceBin) == 56, "list the new field in visit_fields");
+static_assert(sizeof(SmallBodyEpisodeMetrics) == 232, "list the new field in visit_fields");
+static_assert(sizeof(LowThrustEpisodeMetrics) == 160, "list the new field in visit_fields");
+#endif
 
 }  // namespace corvus::policy

@@ -515,6 +515,14 @@ PpoLossTerms chunked_ppo_loss_and_gradient(const ActorCritic& network,
   return loss.compute(params, batch, config, gradient, pool);
 }
 
+void check_ranks_share_envs(const TrainConfig& config, int ranks) {
+  if (ranks > config.num_envs) {
+    throw config::ConfigError(config.source + ": num_envs: " + std::to_string(config.num_envs) +
+                              " environments cannot be shared by " + std::to_string(ranks) +
+                              " ranks (every rank steps at least one)");
+  }
+}
+
 namespace {
 
 /// train_ppo on the ranks of `comm`; sets `setup_agreed` once every rank has got through the
@@ -531,11 +539,7 @@ TrainResult train_on_ranks(const TrainConfig& config, const TrainingEnvFactory& 
   const long long batch = config.batch_size();
   const int ranks = comm.size();
   const bool writer = comm.rank() == 0;  // rank 0 alone writes files and prints
-  if (ranks > num_envs) {
-    throw config::ConfigError(config.source + ": num_envs: " + std::to_string(num_envs) +
-                              " environments cannot be shared by " + std::to_string(ranks) +
-                              " ranks (every rank steps at least one)");
-  }
+  check_ranks_share_envs(config, ranks);
   // This rank's environments.
   const parallel::Share own = parallel::share_of(num_envs, comm.rank(), ranks);
 

@@ -66,6 +66,10 @@ struct TrainResult {
   double exchange_seconds = 0.0;
 };
 
+/// Throws config::ConfigError naming the config's num_envs when `ranks` ranks cannot share its
+/// environments (every rank steps at least one).
+void check_ranks_share_envs(const TrainConfig& config, int ranks);
+
 /// Trains a policy. Throws config::ConfigError (one line naming the file and key) for problems
 /// found before training starts: a schedule naming a parameter the environment does not have, a
 /// checkpoint that does not match the config, seed or environment; std::runtime_error naming the

@@ -92,6 +92,17 @@ void write_messages(const fs::path& dir, std::vector<std::pair<std::string, std:
       w[i].end_ns(i * 3'600'000'000'000LL + 1'800'000'000'000LL);
     }
     s.windows(w);
+    std::vector<m::OutageInForce> o(2);
+    o[0].outage_id(1);
+    o[0].station_mask(7);
+    o[0].start_ns(3'600'000'000'000LL);
+    o[0].end_ns(5'400'000'000'000LL);
+    o[1].outage_id(2);
+    o[1].station_mask(2);
+    o[1].start_ns(0);
+    o[1].end_ns(-1);
+    s.outages(o);
+    s.outages_applied(2);
     corvus::fuzz::write_file(dir / "ground_schedule_3windows",
                              std::string(1, static_cast<char>(topic_index(corvus::dds::topics::ground_schedule))) +
                                  serialize<m::SchedulePubSubType>(s));

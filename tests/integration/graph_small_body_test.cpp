@@ -102,9 +102,9 @@ nlohmann::json in_process_json(const std::vector<std::string>& sets,
 }
 
 // Every leaf of `expected` equals the same leaf of `actual` and neither has a key the other lacks,
-// but for the named top-level keys: `graph` (the graph runner's own record: wall times, deadline
-// statistics) and `outages` (the sim flies the ground's schedule and is not told the outages
-// behind it; the windows' stations carry their effect).
+// but for the top-level key `graph` (the graph runner's own record: wall times, deadline
+// statistics). `outages` is compared: the ground lists the outages in force in every revision of
+// /ground/schedule and the sim's summary records those of the last one flown.
 void expect_same_json(const nlohmann::json& actual, const nlohmann::json& expected,
                       const std::string& path, int& differences) {
   if (actual.type() != expected.type() || (!actual.is_object() && !actual.is_array())) {
@@ -126,7 +126,7 @@ void expect_same_json(const nlohmann::json& actual, const nlohmann::json& expect
     return;
   }
   for (auto it = expected.begin(); it != expected.end(); ++it) {
-    if (path.empty() && (it.key() == "graph" || it.key() == "outages")) continue;
+    if (path.empty() && it.key() == "graph") continue;
     if (!actual.contains(it.key())) {
       ++differences;
       ADD_FAILURE() << path << "." << it.key() << ": missing in the graph's summary";

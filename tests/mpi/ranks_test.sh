@@ -102,6 +102,7 @@ set -e
 [ "$status_many" -ne 0 ] || fail "3 ranks for 2 environments were accepted"
 grep -q "num_envs: 2 environments cannot be shared by 3 ranks" "$dir/too_many.out" ||
   fail "3 ranks for 2 envs: $(cat "$dir/too_many.out")"
+grep -q "^corvus train:" "$dir/too_many.out" && fail "a refused run printed its banner"
 [ ! -e "$dir/x.policy" ] && [ ! -e "$dir/y.policy" ] && [ ! -e "$dir/y.policy.ckpt" ] ||
   fail "a refused run wrote files"
 echo "refusals: one line each on 2 and 3 ranks, nothing written"
@@ -139,3 +140,33 @@ sed "s/^total_steps: .*/total_steps: $((done_steps + 256))/" "$cfg/train_long.ya
   --resume "$dir/long.policy.ckpt" --out "$dir/after.policy" > "$dir/after.out" 2>&1 ||
   { cat "$dir/after.out"; fail "the checkpoint left by the killed run does not resume"; }
 echo "a killed rank: exit $status, '$(grep -Eo "process rank 1[^.]*" "$dir/killed.out" | head -1)'; the checkpoint resumes"
+
+# --- SIGINT to every rank (what Slurm's --signal=INT@T sends a job step's tasks): the ranks agree
+# to stop at the end of an update, rank 0 writes the checkpoint, and it resumes. ------------------
+rm -f "$dir/long.policy.ckpt"
+ranks 2 "$corvus" train --scenario earth_imaging --config "$cfg/train_long.yaml" --seed 3 \
+  --out "$dir/long.policy" > "$dir/interrupted.out" 2>&1 &
+launcher=$!
+pids=""
+for _ in $(seq 1 300); do
+  pids="$(for pid in $(pgrep -f -- "--out $dir/long.policy" || true); do
+            tr '\0' '\n' < "/proc/$pid/environ" 2>/dev/null | grep -q '^OMPI_COMM_WORLD_RANK=' &&
+              echo "$pid"; done || true)"
+  if [ "$(echo "$pids" | grep -c .)" = 2 ] && [ -f "$dir/long.policy.ckpt" ]; then break; fi
+  sleep 0.1
+done
+[ "$(echo "$pids" | grep -c .)" = 2 ] || { kill "$launcher"; fail "the 2 ranks were not found"; }
+kill -INT $pids
+set +e
+wait "$launcher"
+status=$?
+set -e
+grep -q "^interrupted after update" "$dir/interrupted.out" ||
+  fail "no interrupted line (exit $status): $(cat "$dir/interrupted.out")"
+[ ! -e "$dir/long.policy" ] || fail "an interrupted run wrote its final policy"
+done_steps="$(grep -Eo '^steps_trained: [0-9]+' "$dir/long.policy.ckpt" | cut -d' ' -f2)"
+sed "s/^total_steps: .*/total_steps: $((done_steps + 256))/" "$cfg/train_long.yaml" > "$dir/long_short.yaml"
+"$corvus" train --scenario earth_imaging --config "$dir/long_short.yaml" \
+  --resume "$dir/long.policy.ckpt" --out "$dir/after_int.policy" > "$dir/after_int.out" 2>&1 ||
+  { cat "$dir/interrupted.out" "$dir/after_int.out"; fail "the interrupted run's checkpoint does not resume"; }
+echo "SIGINT to both ranks: exit $status after update $(grep -Eo 'after update [0-9]+' "$dir/interrupted.out" | cut -d' ' -f3), the checkpoint resumes in one process"
