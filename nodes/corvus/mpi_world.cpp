@@ -35,6 +35,8 @@ class MpiWorld final : public parallel::Communicator {
                    displacements.data(), MPI_BYTE, MPI_COMM_WORLD);
   }
 
+  void barrier() override { MPI_Barrier(MPI_COMM_WORLD); }
+
   std::vector<std::vector<std::byte>> allgather(std::span<const std::byte> mine) override {
     if (mine.size() > static_cast<std::size_t>(std::numeric_limits<int>::max()))
       throw std::runtime_error("mpi: a block of more than 2 GiB cannot be exchanged");

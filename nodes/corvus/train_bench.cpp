@@ -9,6 +9,7 @@
 #include <optional>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "nodes/corvus/bench_support.hpp"
@@ -30,6 +31,7 @@ struct TrainFigures {
   double steps_per_s = 0.0;
   double rollout_percent = 0.0;
   double exchange_ms_per_update = 0.0;
+  double wait_ms_per_update = 0.0;
 };
 
 std::optional<TrainFigures> parse_figures(const std::string& path) {
@@ -42,9 +44,9 @@ std::optional<TrainFigures> parse_figures(const std::string& path) {
     double seconds = 0.0;
     if (std::sscanf(line.c_str(),
                     "trained %lld steps in %lf s: %lf steps/s, %lf%% in rollouts, "
-                    "%lf ms an update in exchanges between ranks",
-                    &steps, &seconds, &f.steps_per_s, &f.rollout_percent,
-                    &f.exchange_ms_per_update) == 5)
+                    "%lf ms an update in exchanges between ranks and %lf ms waiting for them",
+                    &steps, &seconds, &f.steps_per_s, &f.rollout_percent, &f.exchange_ms_per_update,
+                    &f.wait_ms_per_update) == 6)
       found = f;
   }
   return found;
@@ -95,60 +97,69 @@ int run_train_bench(const TrainBenchOptions& o) {
   std::printf("corvus train with %s (%s): %d updates of %d envs x %d steps = %lld steps a row\n",
               o.config_file.c_str(), config.scenario.c_str(), o.updates, config.num_envs,
               config.rollout_steps, config.total_steps);
-  std::printf("  %-24s %12s %10s %12s %16s\n", "processes", "steps/s", "speed-up", "rollouts",
-              "exchanges/update");
+  std::printf("  %-24s %12s %10s %12s %16s %12s\n", "processes", "steps/s", "speed-up", "rollouts",
+              "transfers/upd", "waits/upd");
   // Loopback and shared memory only (as the MPI tests): OpenMPI's MCA parameters by environment.
   std::vector<std::string> environment =
       environment_with({"OMPI_MCA_btl=self,vader", "OMPI_MCA_btl_vader_single_copy_mechanism=none",
                         "OMPI_MCA_pml=ob1", "OMPI_MCA_oob_tcp_if_include=lo",
                         "OMPI_MCA_btl_tcp_if_include=lo", "OMPI_MCA_hwloc_base_binding_policy=none",
                         "OMPI_ALLOW_RUN_AS_ROOT=1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1"});
+  // One row: `corvus train` as a child process (under mpirun for ranks > 0), its figures and
+  // its policy file.
+  int row = 0;
+  const auto run_row = [&](int ranks, int threads) {
+    const std::string out = dir + "/row" + std::to_string(row) + ".policy";
+    const std::string log = dir + "/row" + std::to_string(row) + ".out";
+    ++row;
+    launch::SpawnRequest request;
+    if (ranks > 0) request.argv = {o.mpiexec, "--oversubscribe", "-np", std::to_string(ranks)};
+    for (const std::string& a :
+         {self_executable(), std::string("train"), std::string("--scenario"), config.scenario,
+          std::string("--config"), config_path, std::string("--out"), out, std::string("--threads"),
+          std::to_string(threads), std::string("--seed"), std::string("1")})
+      request.argv.push_back(a);
+    request.environment = environment;
+    const launch::UniqueFd output = open_for_output(log);
+    request.stdout_fd = output.get();
+    request.stderr_fd = output.get();
+    launch::ChildProcess child = launch::ChildProcess::spawn(request);
+    const std::optional<launch::ExitStatus> status = wait_exit(child, std::chrono::hours(2));
+    const std::optional<TrainFigures> f = parse_figures(log);
+    if (!status || !status->success() || !f) {
+      throw std::runtime_error("bench train: the row of " + std::to_string(ranks) + " ranks x " +
+                               std::to_string(threads) + " threads failed (" +
+                               (status ? status->describe() : std::string("timed out")) +
+                               "); its output is in " + log);
+    }
+    return std::pair{*f, read_file(out)};
+  };
   std::vector<int> rows_ranks = {0};  // 0: one process, no mpirun (threads alone)
   rows_ranks.insert(rows_ranks.end(), o.ranks.begin(), o.ranks.end());
+  // A warm-up run, not reported: the first process of a series runs measurably slower (page
+  // cache, CPU clock), which would bias the baseline every speed-up is against.
+  run_row(0, o.threads.front());
   double baseline = 0.0;
   std::string first_policy;
   bool identical = true;
-  int row = 0;
   for (const int ranks : rows_ranks) {
     for (const int threads : o.threads) {
-      const std::string out = dir + "/row" + std::to_string(row) + ".policy";
-      const std::string log = dir + "/row" + std::to_string(row) + ".out";
-      ++row;
-      launch::SpawnRequest request;
-      if (ranks > 0) request.argv = {o.mpiexec, "--oversubscribe", "-np", std::to_string(ranks)};
-      for (const std::string& a :
-           {self_executable(), std::string("train"), std::string("--scenario"), config.scenario,
-            std::string("--config"), config_path, std::string("--out"), out,
-            std::string("--threads"), std::to_string(threads), std::string("--seed"),
-            std::string("1")})
-        request.argv.push_back(a);
-      request.environment = environment;
-      const launch::UniqueFd output = open_for_output(log);
-      request.stdout_fd = output.get();
-      request.stderr_fd = output.get();
-      launch::ChildProcess child = launch::ChildProcess::spawn(request);
-      const std::optional<launch::ExitStatus> status = wait_exit(child, std::chrono::hours(2));
-      const std::optional<TrainFigures> f = parse_figures(log);
-      if (!status || !status->success() || !f) {
-        throw std::runtime_error("bench train: the row of " + std::to_string(ranks) + " ranks x " +
-                                 std::to_string(threads) + " threads failed (" +
-                                 (status ? status->describe() : std::string("timed out")) +
-                                 "); its output is in " + log);
-      }
-      const std::string policy = read_file(out);
+      const auto [f, policy] = run_row(ranks, threads);
       if (first_policy.empty()) first_policy = policy;
       identical = identical && policy == first_policy;
-      if (baseline == 0.0) baseline = f->steps_per_s;
+      if (baseline == 0.0) baseline = f.steps_per_s;
       const std::string what =
           ranks == 0
               ? "1 process x " + std::to_string(threads) + " thread" + (threads > 1 ? "s" : "")
               : std::to_string(ranks) + " rank" + (ranks > 1 ? "s" : "") + " x " +
                     std::to_string(threads) + " thread" + (threads > 1 ? "s" : "");
-      char exchanges[32] = "-";
-      if (ranks > 1)
-        std::snprintf(exchanges, sizeof exchanges, "%.2f ms", f->exchange_ms_per_update);
-      std::printf("  %-24s %12.0f %9.2fx %11.0f%% %16s\n", what.c_str(), f->steps_per_s,
-                  f->steps_per_s / baseline, f->rollout_percent, exchanges);
+      char transfers[32] = "-", waits[32] = "-";
+      if (ranks > 1) {
+        std::snprintf(transfers, sizeof transfers, "%.2f ms", f.exchange_ms_per_update);
+        std::snprintf(waits, sizeof waits, "%.2f ms", f.wait_ms_per_update);
+      }
+      std::printf("  %-24s %12.0f %9.2fx %11.0f%% %16s %12s\n", what.c_str(), f.steps_per_s,
+                  f.steps_per_s / baseline, f.rollout_percent, transfers, waits);
       std::fflush(stdout);
     }
   }

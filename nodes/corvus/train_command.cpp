@@ -116,7 +116,7 @@ Command add_train_command(CLI::App& app) {
     policy::TrainerOptions options;
     parallel::agreed_phase(comm, [&] {
       config = policy::load_train_config(opts->config, policy::training_scenarios());
-    policy::check_ranks_share_envs(config, comm.size());
+      policy::check_ranks_share_envs(config, comm.size());
       if (config.scenario != opts->scenario) {
         throw config::ConfigError("--scenario " + opts->scenario + ": " + opts->config +
                                   " is a config for scenario " + config::quote(config.scenario));
@@ -173,16 +173,17 @@ Command add_train_command(CLI::App& app) {
     const SigintGuard sigint;
     const policy::TrainResult result = policy::train_ppo(config, factory, options);
     if (!world.writer()) return result.interrupted ? 130 : 0;
-    // This run's figures (`corvus bench train` reads this line). The exchanges are rank 0's wall
-    // time in them, waits for the other ranks included.
+    // This run's figures (`corvus bench train` reads this line): rank 0's wall time in the
+    // exchanges between ranks, and in the waits for the slowest rank before them.
     const long long run_updates = std::max<long long>(1, result.run_updates);
     std::printf(
         "trained %lld steps in %.3f s: %.0f steps/s, %.1f%% in rollouts, %.3f ms an update in "
-        "exchanges between ranks\n",
+        "exchanges between ranks and %.3f ms waiting for them\n",
         run_updates * config.batch_size(), result.run_seconds,
         static_cast<double>(run_updates * config.batch_size()) / std::max(result.run_seconds, 1e-9),
         100.0 * result.rollout_seconds / std::max(result.run_seconds, 1e-9),
-        1e3 * result.exchange_seconds / static_cast<double>(run_updates));
+        1e3 * result.exchange_seconds / static_cast<double>(run_updates),
+        1e3 * result.exchange_wait_seconds / static_cast<double>(run_updates));
     if (result.interrupted) {
       std::printf(
           "interrupted after update %lld (%lld steps): wrote checkpoint %s; continue with "

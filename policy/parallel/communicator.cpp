@@ -16,6 +16,7 @@ class SingleProcess final : public Communicator {
   int size() const override { return 1; }
   void allgather_in_place(std::span<std::byte>, std::span<const int>,
                           std::span<const int>) override {}
+  void barrier() override {}
   std::vector<std::vector<std::byte>> allgather(std::span<const std::byte> mine) override {
     return {std::vector<std::byte>(mine.begin(), mine.end())};
   }

@@ -28,6 +28,8 @@ class Communicator {
   /// rank); on return every block holds its owner's bytes on every rank.
   virtual void allgather_in_place(std::span<std::byte> buffer, std::span<const int> counts,
                                   std::span<const int> displacements) = 0;
+  /// Returns once every rank has called it (MPI_Barrier).
+  virtual void barrier() = 0;
   /// Every rank's bytes (of any length), in rank order, on every rank.
   virtual std::vector<std::vector<std::byte>> allgather(std::span<const std::byte> mine) = 0;
   /// Ends every process of the run now with `exit_code` (MPI_Abort), after this process wrote

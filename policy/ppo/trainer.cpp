@@ -217,8 +217,9 @@ class ChunkedLoss {
     if (comm.size() > 1) exchange_.resize(stride_ * static_cast<Eigen::Index>(chunks_.size()));
   }
 
-  /// Wall time spent in the exchanges of chunk gradients between ranks.
+  /// Wall time in the exchanges of chunk gradients between ranks, and in the waits before them.
   double exchange_seconds() const { return exchange_seconds_; }
+  double exchange_wait_seconds() const { return wait_seconds_; }
 
   PpoLossTerms compute(const ActorCriticParameters& params, const PpoMinibatch& batch,
                        PpoLossConfig config, ActorCriticParameters& gradient, WorkerPool& pool) {
@@ -286,7 +287,10 @@ class ChunkedLoss {
   static constexpr Eigen::Index kTerms = 6;
   void exchange(parallel::Share mine) {
     using Clock = std::chrono::steady_clock;
+    const Clock::time_point arrived = Clock::now();
+    comm_->barrier();
     const Clock::time_point start = Clock::now();
+    wait_seconds_ += std::chrono::duration<double>(start - arrived).count();
     const auto row = [&](int c) { return exchange_.segment(stride_ * c, stride_); };
     for (int c = mine.begin; c < mine.end; ++c) {
       const ActorCriticParameters& g = gradients_[static_cast<std::size_t>(c)];
@@ -326,6 +330,7 @@ class ChunkedLoss {
   Eigen::Index stride_ = 0;
   Eigen::VectorXd exchange_;
   double exchange_seconds_ = 0.0;
+  double wait_seconds_ = 0.0;
   std::vector<Eigen::Index> starts_;
   std::vector<PpoMinibatch> chunks_;
   std::vector<ActorCriticParameters> gradients_;
@@ -786,8 +791,11 @@ TrainResult train_on_ranks(const TrainConfig& config, const TrainingEnvFactory& 
     global_step += batch;
     const Clock::time_point rollout_end = Clock::now();
     if (ranks > 1) {
+      comm.barrier();  // the wait for the slowest rank's rollout, timed apart from the transfer
+      const Clock::time_point all_done = Clock::now();
       exchange_rollout();
-      result.exchange_seconds += std::chrono::duration<double>(Clock::now() - rollout_end).count();
+      result.exchange_wait_seconds += std::chrono::duration<double>(all_done - rollout_end).count();
+      result.exchange_seconds += std::chrono::duration<double>(Clock::now() - all_done).count();
     }
 
     // 2. Statistics, merged in env order. The observation normaliser changes only between
@@ -938,6 +946,7 @@ TrainResult train_on_ranks(const TrainConfig& config, const TrainingEnvFactory& 
   result.run_seconds = std::chrono::duration<double>(Clock::now() - run_start).count();
   result.rollout_seconds = rollout_seconds;
   result.exchange_seconds += loss.exchange_seconds();
+  result.exchange_wait_seconds += loss.exchange_wait_seconds();
   if (!result.interrupted) {
     write_checkpoint();
     if (writer && !options.out_path.empty()) save_policy_file(result.policy, options.out_path);

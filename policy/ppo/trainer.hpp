@@ -58,12 +58,14 @@ struct TrainResult {
   long long updates = 0;  ///< PPO updates done in total
   bool interrupted = false;
   double last_mean_return = std::numeric_limits<double>::quiet_NaN();  ///< last update's
-  /// Wall time of this run (this call: resumed updates not included), in its rollouts and in the
-  /// exchanges between ranks (the rollout columns and the chunk gradients; 0 for one process).
+  /// Wall time of this run (this call: resumed updates not included), in its rollouts and, on
+  /// rank 0, in the exchanges between ranks (the rollout columns and the chunk gradients; 0 for
+  /// one process): the transfers, and the waits for the slowest rank before them (a barrier).
   long long run_updates = 0;  ///< updates done by this call
   double run_seconds = 0.0;
   double rollout_seconds = 0.0;
   double exchange_seconds = 0.0;
+  double exchange_wait_seconds = 0.0;
 };
 
 /// Throws config::ConfigError naming the config's num_envs when `ranks` ranks cannot share its

@@ -325,6 +325,7 @@ class ThreadRanks {
       for (std::size_t k = 0; k < all.size(); ++k)
         std::copy(all[k].begin(), all[k].end(), buffer.begin() + displacements[k]);
     }
+    void barrier() override { all_->barrier_.arrive_and_wait(); }
     std::vector<std::vector<std::byte>> allgather(std::span<const std::byte> mine) override {
       all_->slots_[static_cast<std::size_t>(rank_)].assign(mine.begin(), mine.end());
       all_->barrier_.arrive_and_wait();
