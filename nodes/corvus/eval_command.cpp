@@ -87,13 +87,17 @@ int report(const EvalRun& run, const EvalOptions& opts, bool policy_file,
   return 0;
 }
 
+/// The shield of --safety-spec, or the scenario's own.
+shield::Shield safety_shield(const EvalOptions& opts, const char* scenario) {
+  return opts.safety_spec.empty() ? shield::Shield::embedded(scenario)
+                                  : shield::Shield::from_file(opts.safety_spec);
+}
+
 /// `corvus eval --scenario small_body`: Tables 7 and 8 of seed paper 001.
 int run_small_body_eval(EvalRun& run, const EvalOptions& opts, bool policy_file) {
   const policy::SmallBodySetup setup =
       policy::load_small_body_setup(opts.scenario_file, opts.overrides);
-  shield::Shield safety = opts.safety_spec.empty() ? shield::Shield::embedded("small_body")
-                                                   : shield::Shield::from_file(opts.safety_spec);
-  policy::SmallBodyEnv env(setup, std::move(safety),
+  policy::SmallBodyEnv env(setup, safety_shield(opts, "small_body"),
                            policy::SmallBodyEnvOptions{opts.shield == "on"});
   // Sec. IV.D: the outages, checked before anything runs. --remove-window N is an outage of all
   // stations over window N of the prescribed schedule (no outage is set on the env yet).
@@ -187,9 +191,7 @@ int run_eval(EvalRun& run, EvalOptions& opts, bool shield_given, bool mte_steps_
                               ": only for --scenario small_body");
   const sim::EarthImagingScenario scenario =
       sim::load_earth_imaging_scenario(opts.scenario_file, opts.overrides);
-  shield::Shield safety = opts.safety_spec.empty() ? shield::Shield::embedded("earth_imaging")
-                                                   : shield::Shield::from_file(opts.safety_spec);
-  policy::EarthImagingEnv env(scenario, std::move(safety),
+  policy::EarthImagingEnv env(scenario, safety_shield(opts, "earth_imaging"),
                               policy::EarthImagingEnvOptions{opts.shield == "on"});
   std::unique_ptr<policy::EarthImagingPolicy> pi =
       opts.policy == "random"     ? policy::make_random_policy()
