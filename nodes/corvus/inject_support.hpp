@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <type_traits>
 
 #include <CLI/CLI.hpp>
 
@@ -51,11 +52,12 @@ inline void add_injection_options(CLI::App& cmd, std::optional<int>& domain_id, 
 }
 
 /// Publishes `message` on `topic` once `min_readers` readers matched and waits until every one
-/// acknowledged it. Returns the matched readers, or −1 after one line on stderr (nothing
-/// published when too few readers matched).
-template <class PubSubT>
+/// acknowledged it, then until `applied(participant, remaining wait)` confirms that the node it
+/// is for acted on it (when given). Returns the matched readers, or −1 after one line on stderr
+/// (nothing published when too few readers matched).
+template <class PubSubT, class Applied = std::nullptr_t>
 int publish_confirmed(const dds::Topic<PubSubT>& topic, const typename PubSubT::type& message,
-                      std::uint32_t id, const Injection& in) {
+                      std::uint32_t id, const Injection& in, Applied&& applied = nullptr) {
   dds::ParticipantOptions po;
   po.name = in.participant;
   po.domain_id = in.domain_id;
@@ -78,11 +80,16 @@ int publish_confirmed(const dds::Topic<PubSubT>& topic, const typename PubSubT::
     return -1;
   }
   if (!writer.wait_for_acknowledgments(wait)) {
-    std::fprintf(stderr, "corvus %s: not every reader acknowledged %s %u within %.3g s\n",
-                 in.verb, in.event, id, in.wait_s);
+    std::fprintf(stderr, "corvus %s: not every reader acknowledged %s %u within %.3g s\n", in.verb,
+                 in.event, id, in.wait_s);
     return -1;
   }
-  return writer.matched_readers();
+  const int readers = writer.matched_readers();
+  if constexpr (!std::is_same_v<std::decay_t<Applied>, std::nullptr_t>) {
+    // The writer stays alive meanwhile: a node that joins late still gets the sample.
+    if (!applied(participant, wait)) return -1;
+  }
+  return readers;
 }
 
 }  // namespace corvus::cli
