@@ -131,19 +131,25 @@ endforeach()
 
 # corvus_tools: `corvus topic` (list, info, echo, hz) and `corvus bag` (record, info, play,
 # export) over the DDS layer: pass-through CDR endpoints, discovery of the graph, field reflection
-# of the message set, and rosbag2-layout sqlite3 bags.
+# of the message set, and bags in rosbag2's sqlite3 layout or MCAP (zstd chunks with libzstd).
 find_package(SQLite3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
 add_library(corvus_tools STATIC
   tools/bag_export.cpp
+  tools/bag_files.cpp
   tools/bag_player.cpp
   tools/bag_recorder.cpp
   tools/bag_storage.cpp
   tools/graph.cpp
+  tools/mcap.cpp
   tools/message_value.cpp
   tools/raw_endpoint.cpp
+  tools/ros2idl.cpp
   tools/sqlite.cpp
   tools/topic_tools.cpp)
 corvus_headers(corvus_tools DIRS nodes/tools)
-target_link_libraries(corvus_tools PUBLIC corvus_dds SQLite::SQLite3 yaml-cpp PRIVATE corvus_sim)
+target_link_libraries(corvus_tools PUBLIC corvus_dds SQLite::SQLite3 yaml-cpp PRIVATE corvus_sim
+                      PkgConfig::ZSTD)
 
 add_subdirectory(corvus)

@@ -291,6 +291,17 @@ if(CORVUS_MPI AND MPI_CXX_FOUND AND MPIEXEC_EXECUTABLE)
   set_tests_properties(mpi.ranks PROPERTIES LABELS "integration;mpi" TIMEOUT 300)
 endif()
 
+# MCAP bags read by @mcap/core and decoded by Foxglove's ros2idl parser and CDR reader from npm
+# (tests/npm, installed by scripts/setup from its lock file), field for field against bag export.
+find_program(NODE_EXECUTABLE node)
+if(NODE_EXECUTABLE)
+  add_test(NAME integration.mcap_bag
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/mcap_bag_test.sh ${CORVUS_EXE}
+                   ${CMAKE_SOURCE_DIR} ${NODE_EXECUTABLE} 185)
+  set_tests_properties(integration.mcap_bag PROPERTIES LABELS integration TIMEOUT 300
+                       FIXTURES_REQUIRED dds_shm)
+endif()
+
 # A repeated eval option takes its last value (scripts/run passes defaults, users override them).
 add_test(NAME cli.eval_last_value_wins
          COMMAND ${CORVUS_EXE} eval --episodes 3 --episodes 1 --set episode.steps=5)

@@ -24,6 +24,8 @@ struct BagOptions {
   std::vector<std::string> topics;
   bool all = false;
   bool subscribe_now = false;
+  std::string storage = "sqlite3";
+  std::string compression = "none";
   std::string bag;
   double rate = 1.0;
   double wait_for_readers = 1.0;
@@ -67,6 +69,15 @@ Command add_bag_command(CLI::App& app) {
                    "Subscribe at once with the QoS table's profiles, without waiting for "
                    "publishers (what corvus launch --record uses)");
   record->add_option("topics", opts->topics, "Topics to record, e.g. /sim/clock /fsw/config");
+  record
+      ->add_option("-s,--storage", opts->storage,
+                   "sqlite3 (rosbag2's database) or mcap (chunked, indexed, with each type's "
+                   "ros2idl definition)")
+      ->check(CLI::IsMember({"sqlite3", "mcap"}))
+      ->capture_default_str();
+  record->add_option("--compression", opts->compression, "MCAP chunk compression: none or zstd")
+      ->check(CLI::IsMember({"none", "zstd"}))
+      ->capture_default_str();
 
   CLI::App* info = bag->add_subcommand("info", "Describe a bag (also one whose recorder died)");
   info->add_option("bag", opts->bag, "Bag directory")->required();
@@ -125,6 +136,11 @@ Command add_bag_command(CLI::App& app) {
         ro.topics = o.topics;
         ro.all = o.all;
         ro.subscribe_now = o.subscribe_now;
+        ro.storage = o.storage == "mcap" ? tools::BagStorage::mcap : tools::BagStorage::sqlite3;
+        if (o.compression == "zstd" && ro.storage != tools::BagStorage::mcap)
+          throw tools::ArgumentError("--compression zstd: only for --storage mcap");
+        ro.compression =
+            o.compression == "zstd" ? tools::BagCompression::zstd : tools::BagCompression::none;
         ro.log = &std::cerr;
         const tools::BagSummary bag = tools::record_bag(ro, stop);
         std::printf("recorded %llu messages on %zu topics to %s\n",

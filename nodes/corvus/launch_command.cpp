@@ -28,6 +28,7 @@ struct LaunchCliOptions {
   std::vector<std::string> sets;
   std::string summary;
   std::string record;
+  std::string record_storage = "sqlite3";
   double pace = 0.0;
   double sigint_grace = 0.0;
   double sigterm_grace = 0.0;
@@ -46,6 +47,7 @@ launch::LaunchOptions launch_options(const LaunchCliOptions& cli) {
   o.sets = cli.sets;
   o.summary_path = cli.summary;
   o.record_dir = cli.record;
+  o.record_storage = cli.record_storage;
   if (cli.pace_option->count() > 0) o.pace = cli.pace;
   if (cli.sigint_option->count() > 0) o.sigint_grace_s = cli.sigint_grace;
   if (cli.sigterm_option->count() > 0) o.sigterm_grace_s = cli.sigterm_grace;
@@ -70,6 +72,10 @@ Command add_launch_command(CLI::App& app) {
                   "Mission summary JSON for the sim node to write (printed at the end; the "
                   "launch report goes beside it)");
   cmd->add_option("--record", opts->record, "Record every topic with `corvus bag record` to DIR");
+  cmd->add_option("--record-storage", opts->record_storage,
+                  "The storage of --record's bag: sqlite3 or mcap (`bag record -s`)")
+      ->check(CLI::IsMember({"sqlite3", "mcap"}))
+      ->capture_default_str();
   opts->pace_option =
       cmd->add_option("--pace", opts->pace, "Run the sim paced at RATE x wall clock")
           ->check(finite_range(1e-9, 1e12));

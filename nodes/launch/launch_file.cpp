@@ -313,6 +313,8 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
                 "record",
                 "-a",
                 "--subscribe-now",
+                "-s",
+                options.record_storage,
                 "-o",
                 absolute_normal(options.record_dir, fs::current_path()).string()};
     out.nodes.push_back(std::move(rec));

@@ -1,5 +1,7 @@
 // `corvus bag record | info | play | export`: recording and replaying topics in the layout of
-// rosbag2's sqlite3 storage, so a corvus bag is a directory that ROS 2 users recognise:
+// rosbag2's sqlite3 storage, or as one MCAP file (`--storage mcap`: DIR/DIR_0.mcap with ros2idl
+// schemas, cdr channels and the offered QoS in channel metadata; nodes/tools/mcap.hpp), so a corvus
+// bag is a directory that ROS 2 users recognise:
 //
 //   DIR/metadata.yaml   rosbag2_bagfile_information (version 5): storage_identifier sqlite3,
 //                       duration, starting_time, message_count, topics_with_message_count,
@@ -31,7 +33,15 @@
 
 namespace corvus::tools {
 
+/// How a bag stores its messages: rosbag2's sqlite3 layout, or MCAP (rosbag2's default since ROS 2
+/// Iron; here chosen with --storage mcap).
+enum class BagStorage : std::uint8_t { sqlite3, mcap };
+/// MCAP chunk compression.
+enum class BagCompression : std::uint8_t { none, zstd };
+
 struct RecordOptions {
+  BagStorage storage = BagStorage::sqlite3;
+  BagCompression compression = BagCompression::none;
   std::optional<int> domain_id;
   std::string output;               ///< -o DIR ("": corvus_bag_YYYY_MM_DD-HH_MM_SS here)
   std::vector<std::string> topics;  ///< user names
@@ -57,6 +67,7 @@ struct BagTopic {
 struct BagSummary {
   enum class Metadata : std::uint8_t { ok, missing, stale, unreadable };
   std::string directory;
+  BagStorage storage = BagStorage::sqlite3;  ///< of its files (a bag has one kind)
   std::vector<std::string> files;  ///< relative to `directory`
   std::uint64_t size_bytes = 0;
   std::int64_t start_ns = 0;  ///< first message, ns since the Unix epoch (0 if empty)

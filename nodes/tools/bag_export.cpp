@@ -11,7 +11,7 @@
 
 #include "nodes/tools/message_value.hpp"
 #include "nodes/tools/raw_endpoint.hpp"
-#include "nodes/tools/sqlite.hpp"
+#include "nodes/tools/bag_storage.hpp"
 
 namespace corvus::tools {
 
@@ -107,32 +107,6 @@ void append_csv_cell(std::string_view s, std::string& out) {
   out += '"';
 }
 
-// Calls f(id, timestamp_ns, bytes) for every message of `topic` in one database file with an id
-// up to `max_id`, in play order. Read-only first; a WAL that needs recovery needs a writable
-// connection (only before the first message has been handed out, so none is handed out twice).
-template <class F>
-void for_each_message_in_file(const std::string& path, const std::string& topic,
-                              std::int64_t max_id, F&& f) {
-  bool handed_out = false;
-  const auto read = [&](Database::Mode mode) {
-    Database db(path, mode);
-    Statement messages = db.prepare(
-        "SELECT m.id, m.timestamp, m.data FROM messages m JOIN topics t ON m.topic_id = t.id "
-        "WHERE t.name = ? AND m.id <= ? ORDER BY m.timestamp, m.id");
-    messages.bind(1, std::string_view(topic)).bind(2, max_id);
-    while (messages.step()) {
-      handed_out = true;
-      f(messages.column_int64(0), messages.column_int64(1), messages.column_blob(2));
-    }
-  };
-  try {
-    read(Database::Mode::read_only);
-  } catch (const SqliteError&) {
-    if (handed_out) throw;
-    read(Database::Mode::read_write);
-  }
-}
-
 }  // namespace
 
 BagCsv export_bag_csv(const std::string& bag_dir, const std::string& topic,
@@ -182,9 +156,10 @@ BagCsv export_bag_csv(const std::string& bag_dir, const std::string& topic,
       const std::string path = (fs::path(bag_dir) / file).string();
       std::int64_t seen = 0;
       try {
-        for_each_message_in_file(
+        detail::for_each_stored_message(
             path, topic, max_ids[i],
-            [&](std::int64_t id, std::int64_t timestamp, const std::vector<std::uint8_t>& bytes) {
+            [&](std::int64_t id, const std::string&, std::int64_t timestamp,
+                const std::vector<std::uint8_t>& bytes) {
               seen = std::max(seen, id);
               Value message;
               try {
@@ -194,8 +169,9 @@ BagCsv export_bag_csv(const std::string& bag_dir, const std::string& topic,
                                 std::to_string(id) + " (" + topic + "): " + e.what());
               }
               f(timestamp, message);
+              return true;
             });
-      } catch (const SqliteError& e) {
+      } catch (const detail::StorageError& e) {
         throw ToolError(std::string("bag '") + bag_dir + "': " + e.what());
       }
       if (first_pass) max_ids[i] = seen;

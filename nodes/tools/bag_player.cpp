@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <thread>
@@ -14,7 +15,6 @@
 #include "nodes/dds/topics.hpp"
 #include "nodes/tools/bag_storage.hpp"
 #include "nodes/tools/raw_endpoint.hpp"
-#include "nodes/tools/sqlite.hpp"
 
 namespace corvus::tools {
 
@@ -49,27 +49,24 @@ PlaySummary play_bag(const PlayOptions& options, const StopFn& stop) {
   // Every payload decodes before anything is published: a bag that holds one that does not (a
   // corrupted file, a foreign writer's bytes) is refused whole, naming the message.
   for (const std::string& f : bag.files) {
-    Database db((fs::path(options.bag) / f).string(), Database::Mode::read_only);
-    std::map<std::int64_t, std::string> topic_names;
-    Statement topics = db.prepare("SELECT id, name FROM topics");
-    while (topics.step()) topic_names[topics.column_int64(0)] = topics.column_text(1);
-    std::map<std::int64_t, std::uint64_t> index;  // per topic, in play order
-    Statement messages = db.prepare("SELECT topic_id, data FROM messages ORDER BY timestamp, id");
-    while (messages.step()) {
-      const std::int64_t id = messages.column_int64(0);
-      const auto name = topic_names.find(id);
-      if (name == topic_names.end())
-        throw ArgumentError("bag '" + options.bag + "' (" + f + "): a message of topic id " +
-                            std::to_string(id) + ", which the topics table does not list");
-      const std::uint64_t i = index[id]++;
-      try {
-        (void)find_message_type(name->second)->decode(messages.column_blob(1));
-      } catch (const ToolError& e) {
-        throw ArgumentError("bag '" + options.bag + "' (" + f + "): " + name->second +
-                            " message " + std::to_string(i) + ": " + e.what() +
-                            "; nothing published");
-      }
-    }
+    std::map<std::string, std::uint64_t> index;  // per topic, in play order
+    detail::for_each_stored_message(
+        (fs::path(options.bag) / f).string(), "", std::numeric_limits<std::int64_t>::max(),
+        [&](std::int64_t, const std::string& topic, std::int64_t,
+            const std::vector<std::uint8_t>& payload) {
+          const MessageType* type = find_message_type(topic);
+          if (type == nullptr)
+            throw ArgumentError("bag '" + options.bag + "' (" + f + "): a message of topic " +
+                                topic + ", which the bag's topics do not list");
+          const std::uint64_t i = index[topic]++;
+          try {
+            (void)type->decode(payload);
+          } catch (const ToolError& e) {
+            throw ArgumentError("bag '" + options.bag + "' (" + f + "): " + topic + " message " +
+                                std::to_string(i) + ": " + e.what() + "; nothing published");
+          }
+          return true;
+        });
   }
 
   dds::ParticipantOptions po;
@@ -106,42 +103,37 @@ PlaySummary play_bag(const PlayOptions& options, const StopFn& stop) {
   std::int64_t first_ns = 0;
   for (const std::string& f : bag.files) {
     if (summary.stopped) break;
-    Database db((fs::path(options.bag) / f).string(), Database::Mode::read_only);
-    std::map<std::int64_t, RawWriter*> topic_writer;
-    Statement topics = db.prepare("SELECT id, name FROM topics");
-    while (topics.step()) {
-      topic_writer[topics.column_int64(0)] = writers.at(topics.column_text(1)).get();
-    }
-    Statement messages =
-        db.prepare("SELECT topic_id, timestamp, data FROM messages ORDER BY timestamp, id");
-    while (messages.step()) {
-      const std::int64_t ts = messages.column_int64(1);
-      if (!have_first) {
-        first_ns = ts;
-        have_first = true;
-      }
-      const auto offset = std::chrono::nanoseconds(
-          static_cast<std::int64_t>(static_cast<double>(ts - first_ns) / options.rate));
-      const auto due = t0 + offset;
-      while (std::chrono::steady_clock::now() < due) {
-        if (stop && stop()) {
-          summary.stopped = true;
-          break;
-        }
-        std::this_thread::sleep_until(std::min(due, std::chrono::steady_clock::now() + kPoll));
-      }
-      if (summary.stopped) break;
-      auto it = topic_writer.find(messages.column_int64(0));
-      if (it == topic_writer.end()) {
-        ++summary.failed;
-        continue;
-      }
-      if (it->second->publish(messages.column_blob(2))) {
-        ++summary.published;
-      } else {
-        ++summary.failed;
-      }
-    }
+    detail::for_each_stored_message(
+        (fs::path(options.bag) / f).string(), "", std::numeric_limits<std::int64_t>::max(),
+        [&](std::int64_t, const std::string& topic, std::int64_t ts,
+            const std::vector<std::uint8_t>& payload) {
+          if (!have_first) {
+            first_ns = ts;
+            have_first = true;
+          }
+          const auto offset = std::chrono::nanoseconds(
+              static_cast<std::int64_t>(static_cast<double>(ts - first_ns) / options.rate));
+          const auto due = t0 + offset;
+          while (std::chrono::steady_clock::now() < due) {
+            if (stop && stop()) {
+              summary.stopped = true;
+              break;
+            }
+            std::this_thread::sleep_until(std::min(due, std::chrono::steady_clock::now() + kPoll));
+          }
+          if (summary.stopped) return false;
+          auto it = writers.find(topic);
+          if (it == writers.end()) {
+            ++summary.failed;
+            return true;
+          }
+          if (it->second->publish(payload)) {
+            ++summary.published;
+          } else {
+            ++summary.failed;
+          }
+          return true;
+        });
   }
   const auto ack_until = std::chrono::steady_clock::now() + options.wait_for_acks;
   for (auto& [name, w] : writers) {

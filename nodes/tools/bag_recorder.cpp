@@ -1,5 +1,5 @@
 // `corvus bag record` (bag.hpp): record_bag, subscribing to each topic once it has a writer and
-// committing the samples to the bag's database as they arrive.
+// committing the samples to the bag's storage file (sqlite3 or MCAP) as they arrive.
 #include "nodes/tools/bag.hpp"
 
 #include <algorithm>
@@ -19,7 +19,6 @@
 #include "nodes/tools/bag_storage.hpp"
 #include "nodes/tools/graph.hpp"
 #include "nodes/tools/raw_endpoint.hpp"
-#include "nodes/tools/sqlite.hpp"
 #include "sim/base/atomic_file.hpp"
 
 namespace corvus::tools {
@@ -31,7 +30,6 @@ namespace {
 using detail::check_domain;
 using detail::kMetadataFile;
 using detail::kPoll;
-using detail::kSchema;
 using detail::local_time_text;
 
 // One queued sample of the recorder.
@@ -100,39 +98,31 @@ BagSummary record_bag(const RecordOptions& options, const StopFn& stop) {
   std::string name = fs::absolute(dir, ec).lexically_normal().filename().string();
   if (name.empty())
     name = fs::absolute(dir, ec).lexically_normal().parent_path().filename().string();
-  const std::string db_file = name + "_0.db3";
+  const std::string data_file =
+      name + "_0" + std::string(detail::storage_extension(options.storage));
 
   // The participant before the directory: a DDS failure leaves nothing behind.
   Graph graph(options.domain_id, options.node_name);
   if (!fs::create_directory(dir, ec) || ec) {
     throw ToolError("-o " + output + ": cannot create the directory (" + ec.message() + ")");
   }
-  std::optional<Database> db;
+  std::unique_ptr<detail::FileWriter> file;
   try {
-    db.emplace((dir / db_file).string(), Database::Mode::create);
-    Statement wal = db->prepare("PRAGMA journal_mode=WAL");
-    if (!wal.step() || wal.column_text(0) != "wal") db->fail("cannot switch to WAL mode");
-    db->exec("PRAGMA synchronous=NORMAL");
-    db->exec(kSchema);
+    file = detail::create_file_writer((dir / data_file).string(), options.storage,
+                                      options.compression);
   } catch (...) {
-    db.reset();
+    file.reset();
     fs::remove_all(dir, ec);
     throw;
   }
   if (options.log != nullptr) *options.log << "Recording to '" << output << "'" << std::endl;
 
   {
-    Statement insert_topic = db->prepare(
-        "INSERT INTO topics (name, type, serialization_format, offered_qos_profiles) "
-        "VALUES (?, ?, ?, ?)");
-    Statement insert_message =
-        db->prepare("INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)");
-
     PendingQueue queue;
     std::vector<std::unique_ptr<RawReader>> readers;
     std::vector<const MessageType*> waiting = wanted;
-    bool in_transaction = false;
-    auto transaction_start = std::chrono::steady_clock::now();
+    bool uncommitted = false;
+    auto commit_start = std::chrono::steady_clock::now();
     auto last_discovery_check = std::chrono::steady_clock::time_point{};
 
     const auto subscribe_ready_topics = [&] {
@@ -143,12 +133,12 @@ BagSummary record_bag(const RecordOptions& options, const StopFn& stop) {
           ++it;
           continue;
         }
-        insert_topic.bind(1, type.topic->name)
-            .bind(2, ros_type_name(type.topic->type_name))
-            .bind(3, std::string_view("cdr"))
-            .bind(4, offered_qos_profiles_yaml(writers))
-            .run();
-        const std::int64_t topic_id = db->last_insert_rowid();
+        BagTopic topic;
+        topic.name = type.topic->name;
+        topic.type = ros_type_name(type.topic->type_name);
+        topic.serialization_format = "cdr";
+        topic.offered_qos_profiles = offered_qos_profiles_yaml(writers);
+        const std::int64_t topic_id = file->add_topic(topic);
         readers.push_back(std::make_unique<RawReader>(
             graph.participant(), type, reader_qos_matching(writers, type.topic->qos, options.depth),
             [&queue, topic_id](RawSample&& s) {
@@ -160,26 +150,18 @@ BagSummary record_bag(const RecordOptions& options, const StopFn& stop) {
         it = waiting.erase(it);
       }
     };
-    const auto commit = [&] {
-      if (!in_transaction) return;
-      db->exec("COMMIT");
-      in_transaction = false;
-    };
     const auto store = [&](std::deque<Pending>&& batch) {
       for (Pending& p : batch) {
-        if (!in_transaction) {
-          db->exec("BEGIN");
-          in_transaction = true;
-          transaction_start = std::chrono::steady_clock::now();
+        if (!uncommitted) {
+          uncommitted = true;
+          commit_start = std::chrono::steady_clock::now();
         }
-        insert_message.bind(1, p.topic_id)
-            .bind(2, p.sample.reception_ns)
-            .bind_blob(3, p.sample.bytes);
-        insert_message.run();
+        file->write(p.topic_id, p.sample.reception_ns, p.sample.bytes);
       }
-      if (in_transaction &&
-          std::chrono::steady_clock::now() - transaction_start >= options.commit_interval) {
-        commit();
+      if (uncommitted &&
+          std::chrono::steady_clock::now() - commit_start >= options.commit_interval) {
+        file->commit();
+        uncommitted = false;
       }
     };
 
@@ -195,11 +177,9 @@ BagSummary record_bag(const RecordOptions& options, const StopFn& stop) {
     }
     readers.clear();  // no more samples
     store(queue.take_all(std::chrono::nanoseconds(0)));
-    commit();
-  }  // the statements are finalized before the connection closes
-  // A single self-contained file from now on (the WAL is checkpointed and removed).
-  db->exec("PRAGMA journal_mode=DELETE");
-  db.reset();
+  }
+  file->close();  // a single self-contained file from now on
+  file.reset();
 
   BagSummary bag = read_bag(dir.string());
   write_file_atomically((dir / kMetadataFile).string(), metadata_yaml(bag));

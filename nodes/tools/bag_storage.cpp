@@ -46,58 +46,8 @@ using detail::local_time_text;
 
 // ---- reading ------------------------------------------------------------------------------------
 
-struct DbContents {
-  std::vector<BagTopic> topics;
-  std::uint64_t messages = 0;
-  std::int64_t start_ns = 0;
-  std::int64_t end_ns = 0;
-};
-
-DbContents read_db_contents(Database& db) {
-  DbContents c;
-  Statement topics = db.prepare(
-      "SELECT id, name, type, serialization_format, offered_qos_profiles FROM topics ORDER BY id");
-  while (topics.step()) {
-    BagTopic t;
-    t.id = topics.column_int64(0);
-    t.name = topics.column_text(1);
-    t.type = topics.column_text(2);
-    t.serialization_format = topics.column_text(3);
-    t.offered_qos_profiles = topics.column_text(4);
-    c.topics.push_back(std::move(t));
-  }
-  Statement counts = db.prepare(
-      "SELECT topic_id, COUNT(*), MIN(timestamp), MAX(timestamp) FROM messages GROUP BY topic_id");
-  bool first = true;
-  while (counts.step()) {
-    const std::int64_t id = counts.column_int64(0);
-    const auto n = static_cast<std::uint64_t>(counts.column_int64(1));
-    const std::int64_t lo = counts.column_int64(2);
-    const std::int64_t hi = counts.column_int64(3);
-    c.messages += n;
-    c.start_ns = first ? lo : std::min(c.start_ns, lo);
-    c.end_ns = first ? hi : std::max(c.end_ns, hi);
-    first = false;
-    for (BagTopic& t : c.topics) {
-      if (t.id == id) t.message_count += n;
-    }
-  }
-  return c;
-}
-
-// Read-only first (a finished bag, or a crashed one whose -wal/-shm files are present); a WAL that
-// needs recovery needs a writable connection.
-DbContents read_db_file(const std::string& path) {
-  try {
-    Database db(path, Database::Mode::read_only);
-    return read_db_contents(db);
-  } catch (const SqliteError&) {
-    Database db(path, Database::Mode::read_write);
-    return read_db_contents(db);
-  }
-}
-
 struct MetadataFile {
+  BagStorage storage = BagStorage::sqlite3;
   std::vector<std::string> files;
   std::uint64_t message_count = 0;
   std::map<std::string, std::uint64_t> topic_counts;
@@ -107,10 +57,13 @@ MetadataFile parse_metadata(const fs::path& path) {
   const YAML::Node root = config::load_yaml_file(path.string());
   const YAML::Node info = root["rosbag2_bagfile_information"];
   if (!info || !info.IsMap()) throw std::runtime_error("no rosbag2_bagfile_information");
-  if (info["storage_identifier"].as<std::string>() != "sqlite3") {
-    throw std::runtime_error("storage_identifier is not sqlite3");
-  }
   MetadataFile m;
+  const std::string storage = info["storage_identifier"].as<std::string>();
+  if (storage == "mcap") {
+    m.storage = BagStorage::mcap;
+  } else if (storage != "sqlite3") {
+    throw std::runtime_error("storage_identifier is neither sqlite3 nor mcap");
+  }
   for (const YAML::Node& f : info["relative_file_paths"]) m.files.push_back(f.as<std::string>());
   m.message_count = info["message_count"].as<std::uint64_t>();
   for (const YAML::Node& t : info["topics_with_message_count"]) {
@@ -205,7 +158,7 @@ BagSummary read_bag(const std::string& directory) {
   }
   if (bag.files.empty()) {
     for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
-      if (e.is_regular_file() && e.path().extension() == ".db3") {
+      if (e.is_regular_file() && detail::storage_of_file(e.path())) {
         bag.files.push_back(e.path().filename().string());
       }
     }
@@ -216,16 +169,21 @@ BagSummary read_bag(const std::string& directory) {
     }
   }
   if (bag.files.empty()) {
-    throw ArgumentError("bag '" + directory + "': not a bag (no .db3 file)");
+    throw ArgumentError("bag '" + directory + "': not a bag (no .db3 or .mcap file)");
+  }
+  bag.storage = *detail::storage_of_file(bag.files.front());
+  for (const std::string& f : bag.files) {
+    if (detail::storage_of_file(f) != bag.storage)
+      throw ArgumentError("bag '" + directory + "': holds both .db3 and .mcap files");
   }
 
   bool first = true;
   for (const std::string& f : bag.files) {
     const std::string path = (dir / f).string();
-    DbContents c;
+    detail::FileContents c;
     try {
-      c = read_db_file(path);
-    } catch (const SqliteError& e) {
+      c = detail::read_file_contents(path);
+    } catch (const detail::StorageError& e) {
       throw ToolError(std::string("bag '") + directory + "': " + e.what());
     }
     for (const char* suffix : {"", "-wal"}) {
@@ -277,9 +235,9 @@ std::string format_bag_info(const BagSummary& bag) {
     out += (i == 0 ? label("Files") : std::string(kWidth, ' ')) + bag.files[i] + "\n";
   }
   out += label("Bag size") + size_text(bag.size_bytes) + "\n";
-  out += label("Storage id") + "sqlite3\n";
+  out += label("Storage id") + std::string(detail::storage_identifier(bag.storage)) + "\n";
   if (bag.metadata != BagSummary::Metadata::ok) {
-    out += label("Metadata") + bag.metadata_note + "; figures read from the database\n";
+    out += label("Metadata") + bag.metadata_note + "; figures read from the bag's files\n";
   }
   char buf[64];
   std::snprintf(buf, sizeof buf, "%.3fs", static_cast<double>(bag.end_ns - bag.start_ns) * 1e-9);
@@ -305,7 +263,7 @@ std::string metadata_yaml(const BagSummary& bag) {
   const std::string start = std::to_string(bag.start_ns);
   std::string y = "rosbag2_bagfile_information:\n";
   y += "  version: 5\n";
-  y += "  storage_identifier: sqlite3\n";
+  y += "  storage_identifier: " + std::string(detail::storage_identifier(bag.storage)) + "\n";
   y += "  duration:\n    nanoseconds: " + duration + "\n";
   y += "  starting_time:\n    nanoseconds_since_epoch: " + start + "\n";
   y += "  message_count: " + std::to_string(bag.message_count) + "\n";

@@ -5,14 +5,72 @@
 #pragma once
 
 #include <chrono>
+#include <cstdint>
 #include <ctime>
+#include <filesystem>
+#include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "nodes/tools/bag.hpp"
+#include "nodes/tools/raw_endpoint.hpp"
 
 namespace corvus::tools::detail {
+
+// ---- the storage files of a bag: rosbag2's sqlite3 (.db3) or MCAP (.mcap)
+// ------------------------
+
+/// A storage file that cannot be read or written (what() names the file); callers add the bag.
+class StorageError : public ToolError {
+ public:
+  using ToolError::ToolError;
+};
+
+/// The storage of a file by its extension (nullopt: neither).
+std::optional<BagStorage> storage_of_file(const std::filesystem::path& path);
+/// "sqlite3" / "mcap": metadata.yaml's storage_identifier, rosbag2's names.
+std::string_view storage_identifier(BagStorage storage);
+/// ".db3" / ".mcap".
+std::string_view storage_extension(BagStorage storage);
+
+/// One storage file's topics (ids as the file numbers them) and message counts and times.
+struct FileContents {
+  std::vector<BagTopic> topics;
+  std::uint64_t messages = 0;
+  std::int64_t start_ns = 0;
+  std::int64_t end_ns = 0;
+};
+/// Throws ToolError naming the file for one that cannot be read.
+FileContents read_file_contents(const std::string& path);
+
+/// Calls f(id, topic, timestamp_ns, payload) for every message of one storage file (of `topic`
+/// only when it is not empty, and with an id up to `max_id`), in play order: by timestamp, then
+/// as stored. `f` returns false to stop. Throws ToolError naming the file.
+using StoredMessageFn =
+    std::function<bool(std::int64_t id, const std::string& topic, std::int64_t timestamp_ns,
+                       const std::vector<std::uint8_t>& payload)>;
+void for_each_stored_message(const std::string& path, const std::string& topic, std::int64_t max_id,
+                             const StoredMessageFn& f);
+
+/// Writes one storage file as the recorder fills it.
+class FileWriter {
+ public:
+  virtual ~FileWriter() = default;
+  /// A topic of the bag; returns its id in the file.
+  virtual std::int64_t add_topic(const BagTopic& topic) = 0;
+  virtual void write(std::int64_t topic_id, std::int64_t timestamp_ns,
+                     const std::vector<std::uint8_t>& payload) = 0;
+  /// Makes what was written durable (a transaction, a chunk).
+  virtual void commit() = 0;
+  /// Commits and closes the file (a self-contained file from then on).
+  virtual void close() = 0;
+};
+/// Creates `path`; throws ToolError naming it.
+std::unique_ptr<FileWriter> create_file_writer(const std::string& path, BagStorage storage,
+                                               BagCompression compression);
 
 inline constexpr std::string_view kMetadataFile = "metadata.yaml";
 /// How long record and play wait between looks at stop().

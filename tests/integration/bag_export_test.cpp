@@ -460,7 +460,7 @@ TEST(BagExportErrors, OneClearLineForEachBadArgument) {
   EXPECT_EQ(error_of((tmp.path / "nope").string(), "/sim/resources"),
             "bag '" + (tmp.path / "nope").string() + "': no such directory");
   EXPECT_EQ(error_of(tmp.path.string(), "/sim/resources"),
-            "bag '" + tmp.path.string() + "': not a bag (no .db3 file)");
+            "bag '" + tmp.path.string() + "': not a bag (no .db3 or .mcap file)");
   EXPECT_EQ(error_of(bag.string(), "/sim/clock"),
             "--topic /sim/clock: not in bag '" + bag.string() +
                 "' (its topics: /sim/resources, /policy/request)");

@@ -1046,7 +1046,8 @@ TEST_F(LaunchFileTest, SummaryPaceAndRecordShapeTheGraph) {
   EXPECT_EQ(d.nodes[0].name, "record");
   EXPECT_EQ(d.nodes[0].argv,
             (std::vector<std::string>{"/opt/corvus/bin/corvus", "bag", "record", "-a",
-                                      "--subscribe-now", "-o", dir_.str("bags/run1")}));
+                                      "--subscribe-now", "-s", "sqlite3", "-o",
+                                      dir_.str("bags/run1")}));
   // Every node that writes the graph's topics waits for the recorder's readers too.
   for (std::size_t i = 1; i < d.nodes.size(); ++i) {
     if (d.nodes[i].kind == "ground" || d.nodes[i].kind == "process") continue;

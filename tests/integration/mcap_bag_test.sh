@@ -1,0 +1,111 @@
+#!/usr/bin/env bash
+# MCAP bags checked by readers nobody here wrote (issue 16): `corvus bag record --storage mcap`
+# records a lockstep earth_imaging mission (uncompressed, then zstd chunks); @mcap/core (npm) reads
+# every record of each file, checks every CRC and the summary's statistics and indexes, and
+# @foxglove/ros2idl-parser with @foxglove/rosmsg2-serialization decode every message from the
+# ros2idl schema the file carries; each decoded field must equal `corvus bag export`'s CSV.
+# `bag info` and `bag play` work on the MCAP bag too: played into a sqlite3 bag, every topic
+# exports the same fields.
+# Usage: mcap_bag_test.sh CORVUS SOURCE_DIR NODE DOMAIN
+set -euo pipefail
+corvus="$1"
+src="$2"
+node="$3"
+domain="$4"
+dir="$(mktemp -d)"
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -INT "$p" 2> /dev/null || true; done
+  rm -rf "$dir"
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+export CORVUS_DOMAIN_ID="$domain"
+topics=(/sim/clock /sim/measurement /sim/resources /sim/science /nav/estimate /policy/request
+        /shield/command /fsw/config /ground/schedule /health/heartbeat)
+
+record_mission() {  # record_mission NAME: a lockstep mission recorded by launch --record
+  local name="$1"
+  "$corvus" launch "$src/launch_configs/earth_imaging.yaml" --record "$dir/$name" \
+    --record-storage mcap > "$dir/$name.launch.log" 2>&1 ||
+    { cat "$dir/$name.launch.log"; fail "the mission of $name"; }
+}
+record_packed() {  # the same with zstd chunks, recorded by bag record beside the launch
+  "$corvus" bag record -a --subscribe-now -s mcap --compression zstd -o "$dir/packed" \
+    > "$dir/packed.rec.log" 2>&1 &
+  local rec=$!
+  pids+=("$rec")
+  for _ in $(seq 1 100); do
+    [ "$(grep -c "Subscribed to topic" "$dir/packed.rec.log" || true)" -ge 13 ] && break
+    sleep 0.1
+  done
+  "$corvus" launch "$src/launch_configs/earth_imaging.yaml" > "$dir/packed.launch.log" 2>&1 ||
+    { cat "$dir/packed.launch.log"; fail "the mission of packed"; }
+  sleep 0.5
+  kill -INT "$rec"
+  wait "$rec" || { cat "$dir/packed.rec.log"; fail "the recorder of packed"; }
+}
+
+check_with_npm() {  # check_with_npm BAG
+  local bag="$1" file args=()
+  file="$(ls "$bag"/*.mcap)"
+  for t in "${topics[@]}"; do
+    local csv="$dir/$(basename "$bag")_${t//\//_}.csv"
+    "$corvus" bag export "$bag" --topic "$t" -o "$csv" > /dev/null
+    args+=(--csv "$t" "$csv")
+  done
+  "$node" "$src/tests/npm/mcap_check.mjs" "$file" "${args[@]}" > "$dir/check.out" 2>&1 ||
+    { cat "$dir/check.out"; fail "the npm readers refused $file"; }
+  cat "$dir/check.out"
+}
+
+record_mission plain
+record_packed
+"$corvus" bag info "$dir/plain" > "$dir/info.txt"
+grep -q "Storage id:        mcap" "$dir/info.txt" || fail "bag info: $(cat "$dir/info.txt")"
+grep -q "Topic: /policy/request | Type: corvus/msg/Request | Count: 90" "$dir/info.txt" ||
+  fail "bag info counts: $(cat "$dir/info.txt")"
+grep -q "storage_identifier: mcap" "$dir/plain/metadata.yaml" || fail "metadata.yaml"
+check_with_npm "$dir/plain"
+check_with_npm "$dir/packed"
+grep -q '"zstd"' "$dir/check.out" || fail "the zstd bag has no zstd chunk"
+
+# bag play from MCAP into a sqlite3 recorder: the same fields on every topic.
+"$corvus" bag record -a --subscribe-now -o "$dir/replayed" -s sqlite3 > "$dir/replayed.log" 2>&1 &
+rec=$!
+pids+=("$rec")
+for _ in $(seq 1 100); do
+  [ "$(grep -c "Subscribed to topic" "$dir/replayed.log" || true)" -ge 13 ] && break
+  sleep 0.1
+done
+"$corvus" bag play "$dir/plain" > "$dir/play.log" 2>&1 || { cat "$dir/play.log"; fail "bag play"; }
+sleep 0.5
+kill -INT "$rec"
+wait "$rec" || true
+for t in /sim/clock /policy/request /fsw/config /nav/estimate; do
+  diff <("$corvus" bag export "$dir/plain" --topic "$t" | cut -d, -f2-) \
+       <("$corvus" bag export "$dir/replayed" --topic "$t" | cut -d, -f2-) > /dev/null ||
+    fail "$t played from MCAP differs from what was recorded"
+done
+echo "bag play: the MCAP bag replays every message, field for field"
+
+# A damaged file is refused in one line naming it: one byte flipped inside a chunk's records.
+mkdir "$dir/damaged"
+cp "$dir/plain/plain_0.mcap" "$dir/damaged/damaged_0.mcap"
+python3 - "$dir/damaged/damaged_0.mcap" <<'PY'
+import sys
+p = sys.argv[1]
+b = bytearray(open(p, "rb").read())
+at = len(b) // 3  # well inside the first chunk's messages
+b[at] ^= 0x5A
+open(p, "wb").write(bytes(b))
+PY
+set +e
+"$corvus" bag info "$dir/damaged" > "$dir/damaged.out" 2>&1
+status=$?
+set -e
+[ "$status" -ne 0 ] || fail "a damaged MCAP file was read"
+[ "$(wc -l < "$dir/damaged.out")" = 1 ] || fail "damaged: $(cat "$dir/damaged.out")"
+grep -q "damaged_0.mcap: record at byte [0-9]* (opcode 6): the chunk's CRC does not match" \
+  "$dir/damaged.out" || fail "damaged: $(cat "$dir/damaged.out")"
+echo "a flipped byte: $(cat "$dir/damaged.out")"

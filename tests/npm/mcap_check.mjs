@@ -1,0 +1,598 @@
+#!/usr/bin/env node
+// mcap_check: an independent check of an MCAP file written by corvus, with readers we did not
+// write (@mcap/core, @foxglove/ros2idl-parser, @foxglove/rosmsg2-serialization, @foxglove/wasm-zstd).
+//
+//   node tests/npm/mcap_check.mjs FILE.mcap [--csv TOPIC CSVFILE]...
+//
+// 1. Streams every record of the file (McapStreamReader, CRCs validated) and counts them by opcode;
+//    checks the data section CRC of the DataEnd record.
+// 2. Reads it again through the summary section (McapIndexedReader: chunk indexes, message
+//    indexes, statistics): the messages must be those of the stream, in non-decreasing log time,
+//    and the Statistics record must count them (and the chunks, channels, schemas) right.
+// 3. Decodes every message with its channel's ros2idl schema (cdr messages only).
+// 4. Compares each --csv TOPIC CSVFILE (what `corvus bag export` writes for TOPIC) with the
+//    topic's messages, row by row and cell by cell.
+// Prints one JSON summary line, then one line per CSV; on any problem one line on stderr, exit 1.
+import { open, readFile } from "node:fs/promises";
+
+import { crc32 } from "@foxglove/crc";
+import { parseRos2idl } from "@foxglove/ros2idl-parser";
+import { MessageReader } from "@foxglove/rosmsg2-serialization";
+import zstd from "@foxglove/wasm-zstd";
+import { McapIndexedReader, McapStreamReader } from "@mcap/core";
+
+class CheckError extends Error {}
+
+const RECORD_TYPES = [
+  "Header", "Footer", "Schema", "Channel", "Message", "Chunk", "MessageIndex", "ChunkIndex",
+  "Attachment", "AttachmentIndex", "Statistics", "Metadata", "MetadataIndex", "SummaryOffset",
+  "DataEnd", "Unknown",
+];
+
+function fail(message) {
+  throw new CheckError(message);
+}
+
+// ---- arguments ----------------------------------------------------------------------------------
+
+const USAGE = "usage: node mcap_check.mjs FILE.mcap [--csv TOPIC CSVFILE]...";
+
+function parseArgs(argv) {
+  if (argv.length === 0 || argv[0] === "--help" || argv[0] === "-h") {
+    return undefined;
+  }
+  const file = argv[0];
+  const csvs = [];
+  for (let i = 1; i < argv.length; ) {
+    if (argv[i] === "--csv" && i + 2 < argv.length) {
+      csvs.push({ topic: argv[i + 1], path: argv[i + 2] });
+      i += 3;
+    } else {
+      return undefined;
+    }
+  }
+  return { file, csvs };
+}
+
+// ---- pass 1: the stream -------------------------------------------------------------------------
+
+function streamRecords(bytes, decompressHandlers) {
+  const reader = new McapStreamReader({ includeChunks: true, validateCrcs: true, decompressHandlers });
+  const records = {};
+  const messages = []; // in file order
+  const compressions = new Set();
+  let dataEnd;
+  const take = () => {
+    for (let record; (record = reader.nextRecord()); ) {
+      records[record.type] = (records[record.type] ?? 0) + 1;
+      if (record.type === "Message") {
+        messages.push(record);
+      } else if (record.type === "Chunk") {
+        compressions.add(record.compression);
+      } else if (record.type === "DataEnd") {
+        dataEnd = record;
+      }
+    }
+  };
+  // Fed in pieces, as a stream would be.
+  const PIECE = 1 << 16;
+  for (let offset = 0; offset < bytes.byteLength; offset += PIECE) {
+    if (reader.done()) fail(`stream reader: ${bytes.byteLength - offset} bytes after the closing magic`);
+    reader.append(bytes.subarray(offset, Math.min(offset + PIECE, bytes.byteLength)));
+    take();
+  }
+  if (!reader.done()) {
+    fail(
+      `stream reader: truncated file: ${reader.bytesRemaining()} bytes left unparsed and no ` +
+        `Footer with the closing magic after ${bytes.byteLength} bytes`,
+    );
+  }
+  if (records.Header !== 1) fail(`stream reader: ${records.Header ?? 0} Header records`);
+  if (dataEnd === undefined) fail("stream reader: no DataEnd record");
+  return { records, messages, compressions, dataEnd };
+}
+
+// ---- pass 2: the summary and the indexes --------------------------------------------------------
+
+function fileReadable(handle, size) {
+  return {
+    size: async () => BigInt(size),
+    read: async (offset, length) => {
+      if (offset + length > BigInt(size)) {
+        throw new Error(`read of ${length} bytes at ${offset} is beyond the file's ${size} bytes`);
+      }
+      const out = new Uint8Array(Number(length));
+      let done = 0;
+      while (done < out.byteLength) {
+        const { bytesRead } = await handle.read(out, done, out.byteLength - done, Number(offset) + done);
+        if (bytesRead === 0) throw new Error(`short read at ${Number(offset) + done}`);
+        done += bytesRead;
+      }
+      return out;
+    },
+  };
+}
+
+function messageKey(m) {
+  return `${m.logTime}|${m.channelId}|${m.sequence}|${m.publishTime}|${Buffer.from(m.data).toString("base64")}`;
+}
+
+// ---- decoding -----------------------------------------------------------------------------------
+
+// The decoder of a schema: ros2idl text (the main IDL, then per dependency a line of 80 '=', a
+// line "IDL: pkg/msg/Type" and that IDL), parsed as one IDL. Its root is the struct named as the
+// schema ("corvus/msg/Schedule"): MessageReader takes the first non-constant definition as the
+// root, which is not the message type when the IDL defines helper structs before it.
+function makeDecoder(schema) {
+  if (schema.encoding !== "ros2idl") {
+    fail(`schema ${schema.id} (${schema.name}) has encoding '${schema.encoding}', not 'ros2idl'`);
+  }
+  const text = new TextDecoder("utf-8", { fatal: true }).decode(schema.data);
+  let definitions;
+  try {
+    definitions = parseRos2idl(text);
+  } catch (e) {
+    fail(`schema ${schema.name}: ros2idl does not parse: ${oneLine(e)}`);
+  }
+  const root = definitions.find((d) => d.name === schema.name);
+  if (root === undefined) {
+    fail(
+      `schema ${schema.name}: its IDL defines no struct of that name (it defines: ` +
+        `${definitions.map((d) => d.name || "''").join(", ")})`,
+    );
+  }
+  const ordered = [root, ...definitions.filter((d) => d !== root)];
+  const byName = new Map(definitions.map((d) => [d.name ?? "", d.definitions]));
+  return { reader: new MessageReader(ordered), root, byName };
+}
+
+// ---- flattening, as `corvus bag export` does ---------------------------------------------------
+
+function childPath(prefix, name) {
+  return prefix === "" ? String(name) : `${prefix}.${name}`;
+}
+
+// A default message of a type as a tree: fixed arrays at their length, sequences empty (the
+// C++ schema Value that an export's shape starts from).
+function schemaShape(fields, byName) {
+  const out = {};
+  for (const f of fields) {
+    if (f.isConstant === true) continue;
+    const element = () => {
+      if (f.isComplex === true) {
+        const nested = byName.get(f.type);
+        if (nested === undefined) fail(`unknown type ${f.type}`);
+        return schemaShape(nested, byName);
+      }
+      return null; // a leaf
+    };
+    if (f.isArray === true) {
+      out[f.name] = f.arrayLength !== undefined ? Array.from({ length: f.arrayLength }, element) : [];
+    } else {
+      out[f.name] = element();
+    }
+  }
+  return out;
+}
+
+// Merges a decoded message into a shape: a sequence's shape holds as many elements as its longest
+// instance, each element merged from every message that has one there (bag_export.cpp merge_shape).
+function mergeShape(shape, v) {
+  if (Array.isArray(shape)) {
+    for (let i = 0; i < v.length; ++i) {
+      shape[i] = i < shape.length ? mergeShape(shape[i], v[i]) : shapeOf(v[i]);
+    }
+  } else if (shape !== null) {
+    for (const key of Object.keys(shape)) shape[key] = mergeShape(shape[key], v[key]);
+  }
+  return shape;
+}
+
+// The shape of one decoded value: arrays (typed arrays too) of shapes, structs of shapes, null leaves.
+function shapeOf(v) {
+  if (Array.isArray(v) || ArrayBuffer.isView(v)) return Array.from(v, shapeOf);
+  if (v !== null && typeof v === "object") {
+    return Object.fromEntries(Object.entries(v).map(([key, x]) => [key, shapeOf(x)]));
+  }
+  return null;
+}
+
+function shapeColumns(shape, prefix, out) {
+  if (Array.isArray(shape)) {
+    shape.forEach((item, i) => shapeColumns(item, childPath(prefix, i), out));
+  } else if (shape !== null && typeof shape === "object") {
+    for (const key of Object.keys(shape)) shapeColumns(shape[key], childPath(prefix, key), out);
+  } else {
+    out.push(prefix === "" ? "value" : prefix);
+  }
+  return out;
+}
+
+// path -> leaf value of one decoded message (paths beyond its sequences are absent).
+function flatten(v, prefix, out) {
+  if (Array.isArray(v) || ArrayBuffer.isView(v)) {
+    for (let i = 0; i < v.length; ++i) flatten(v[i], childPath(prefix, i), out);
+  } else if (v !== null && typeof v === "object") {
+    for (const key of Object.keys(v)) flatten(v[key], childPath(prefix, key), out);
+  } else {
+    out.set(prefix === "" ? "value" : prefix, v);
+  }
+  return out;
+}
+
+// ---- CSV ----------------------------------------------------------------------------------------
+
+// RFC 4180: fields separated by ',', records by '\n' (or "\r\n"); a quoted field may hold ',',
+// '"' (doubled) and line breaks.
+function parseCsv(text, where) {
+  const rows = [];
+  let row = [];
+  let cell = "";
+  let i = 0;
+  let quoted = false;
+  let atCellStart = true;
+  while (i < text.length) {
+    const c = text[i];
+    if (quoted) {
+      if (c === '"') {
+        if (text[i + 1] === '"') {
+          cell += '"';
+          i += 2;
+          continue;
+        }
+        quoted = false;
+        ++i;
+        if (i < text.length && text[i] !== "," && text[i] !== "\n" && text[i] !== "\r") {
+          fail(`${where}: line ${rows.length + 1}: text after a closing quote`);
+        }
+        continue;
+      }
+      cell += c;
+      ++i;
+      continue;
+    }
+    if (c === '"' && atCellStart) {
+      quoted = true;
+      atCellStart = false;
+      ++i;
+    } else if (c === ",") {
+      row.push(cell);
+      cell = "";
+      atCellStart = true;
+      ++i;
+    } else if (c === "\n" || (c === "\r" && text[i + 1] === "\n")) {
+      row.push(cell);
+      rows.push(row);
+      row = [];
+      cell = "";
+      atCellStart = true;
+      i += c === "\r" ? 2 : 1;
+    } else {
+      cell += c;
+      atCellStart = false;
+      ++i;
+    }
+  }
+  if (quoted) fail(`${where}: unterminated quoted field`);
+  if (!atCellStart || cell !== "" || row.length > 0) {
+    row.push(cell);
+    rows.push(row);
+  }
+  return rows;
+}
+
+function show(v) {
+  if (v === undefined) return "(absent)";
+  if (typeof v === "string") return JSON.stringify(v);
+  return String(v);
+}
+
+function showCell(s) {
+  return s === "" ? "(empty)" : JSON.stringify(s);
+}
+
+// Does the CSV cell say what the decoded value is? What `corvus bag export` prints
+// (nodes/tools/message_value.hpp to_value, message_value.cpp format_double, bag_export.cpp):
+//   - booleans: "true" / "false" (we also accept "1" / "0");
+//   - integers of every width, uint8 and octet included (enumerations, flags, uint8 sequences:
+//     one column per element, no byte strings): decimal, e.g. 12, -1, 3600000000000;
+//   - float32 / float64: shortest round trip of the double, Python-repr style ("12.0", "0.1",
+//     "1e+16", "1.5e-05"), "nan", "inf", "-inf"; compared as numbers;
+//   - strings: the raw characters, RFC 4180-quoted only when they hold ',', '"', CR or LF;
+//   - an element beyond a message's sequence: an empty cell.
+function cellMatches(v, cell) {
+  if (v === undefined) return cell === "";
+  switch (typeof v) {
+    case "bigint":
+      return cell === v.toString();
+    case "boolean":
+      return v ? cell === "true" || cell === "1" : cell === "false" || cell === "0";
+    case "string":
+      return cell === v;
+    case "number": {
+      if (cell === "nan") return Number.isNaN(v);
+      if (cell === "inf") return v === Infinity;
+      if (cell === "-inf") return v === -Infinity;
+      if (cell.trim() === "" || cell !== cell.trim()) return false;
+      const x = Number(cell);
+      return !Number.isNaN(x) && x === v;
+    }
+    default:
+      return false;
+  }
+}
+
+async function compareCsv(topic, csvPath, topicMessages, decoders) {
+  if (topicMessages.channels.length === 0) fail(`mcap_check: ${topic}: no channel of that topic in the MCAP file`);
+  let text;
+  try {
+    text = await readFile(csvPath, "utf8");
+  } catch (e) {
+    fail(`mcap_check: ${topic}: cannot read ${csvPath}: ${oneLine(e)}`);
+  }
+  const rows = parseCsv(text, csvPath);
+  if (rows.length === 0) fail(`mcap_check: ${topic}: ${csvPath} is empty (no header row)`);
+  const [header, ...data] = rows;
+  if (header[0] !== "recv_time_ns") {
+    fail(`mcap_check: ${topic}: ${csvPath}: first column is '${header[0]}', not 'recv_time_ns'`);
+  }
+  const csvColumns = header.slice(1);
+
+  // The expected columns: the schema's, with every sequence as long as its longest instance.
+  const schemaNames = new Set(topicMessages.channels.map((c) => c.schemaName));
+  if (schemaNames.size !== 1) fail(`mcap_check: ${topic}: channels with different schemas: ${[...schemaNames].join(", ")}`);
+  const decoder = decoders.get(topicMessages.channels[0].schemaId);
+  let shape = schemaShape(decoder.root.definitions, decoder.byName);
+  for (const m of topicMessages.decoded) shape = mergeShape(shape, m.value);
+  const mcapColumns = shapeColumns(shape, "", []);
+
+  const dup = csvColumns.filter((c, i) => csvColumns.indexOf(c) !== i);
+  if (dup.length > 0) fail(`mcap_check: ${topic}: ${csvPath}: repeated columns: ${[...new Set(dup)].join(", ")}`);
+  const inCsv = new Set(csvColumns);
+  const inMcap = new Set(mcapColumns);
+  const missing = mcapColumns.filter((c) => !inCsv.has(c));
+  const extra = csvColumns.filter((c) => !inMcap.has(c));
+  if (missing.length > 0 || extra.length > 0) {
+    fail(
+      `mcap_check: ${topic}: columns differ: missing from csv [${missing.join(", ")}], ` +
+        `extra in csv [${extra.join(", ")}]`,
+    );
+  }
+  const firstOutOfOrder = mcapColumns.findIndex((c, i) => csvColumns[i] !== c);
+  if (firstOutOfOrder !== -1) {
+    fail(
+      `mcap_check: ${topic}: columns in another order: csv column ${firstOutOfOrder + 2} is ` +
+        `${csvColumns[firstOutOfOrder]}, field order puts ${mcapColumns[firstOutOfOrder]} there`,
+    );
+  }
+  if (data.length !== topicMessages.decoded.length) {
+    fail(`mcap_check: ${topic}: mcap has ${topicMessages.decoded.length} messages, csv has ${data.length} rows`);
+  }
+  data.forEach((row, r) => {
+    const rowNumber = r + 1; // data rows from 1, the header not counted
+    if (row.length !== header.length) {
+      fail(`mcap_check: ${topic} row ${rowNumber}: ${row.length} cells, the header has ${header.length}`);
+    }
+    const m = topicMessages.decoded[r];
+    const logTime = m.logTime.toString();
+    if (row[0] !== logTime) {
+      fail(`mcap_check: ${topic} row ${rowNumber} column recv_time_ns: mcap ${logTime}, csv ${showCell(row[0])}`);
+    }
+    const leaves = flatten(m.value, "", new Map());
+    csvColumns.forEach((column, c) => {
+      const v = leaves.get(column);
+      if (!cellMatches(v, row[c + 1])) {
+        fail(`mcap_check: ${topic} row ${rowNumber} column ${column}: mcap ${show(v)}, csv ${showCell(row[c + 1])}`);
+      }
+    });
+  });
+  return `mcap_check: ${topic}: ${data.length} rows x ${header.length} columns equal`;
+}
+
+// ---- main ---------------------------------------------------------------------------------------
+
+function oneLine(e) {
+  return String(e instanceof Error ? e.message : e).replace(/\s*\n\s*/g, " ");
+}
+
+function jsonReplacer(_key, value) {
+  if (typeof value === "bigint") return value.toString();
+  if (value instanceof Map) return Object.fromEntries(value);
+  return value;
+}
+
+async function main() {
+  const args = parseArgs(process.argv.slice(2));
+  if (args === undefined) {
+    process.stderr.write(`${USAGE}\n`);
+    return 2;
+  }
+  const { file } = args;
+
+  await zstd.isLoaded;
+  const decompressHandlers = {
+    zstd: (buffer, size) => {
+      try {
+        return zstd.decompress(buffer, Number(size));
+      } catch (e) {
+        throw new Error(`a zstd chunk (${buffer.byteLength} -> ${size} bytes) does not decompress: ${oneLine(e)}`);
+      }
+    },
+  };
+
+  let bytes;
+  try {
+    bytes = new Uint8Array(await readFile(file));
+  } catch (e) {
+    fail(`cannot read ${file}: ${oneLine(e)}`);
+  }
+
+  // 1. the stream
+  let stream;
+  try {
+    stream = streamRecords(bytes, decompressHandlers);
+  } catch (e) {
+    if (e instanceof CheckError) throw e;
+    fail(`stream reader: ${oneLine(e)}`);
+  }
+
+  // 2. the summary and the indexes
+  const handle = await open(file, "r");
+  let indexed;
+  const indexedMessages = [];
+  try {
+    try {
+      indexed = await McapIndexedReader.Initialize({
+        readable: fileReadable(handle, bytes.byteLength),
+        decompressHandlers,
+      });
+      for await (const m of indexed.readMessages({ validateCrcs: true })) indexedMessages.push(m);
+    } catch (e) {
+      fail(`indexed reader: ${oneLine(e)}`);
+    }
+  } finally {
+    await handle.close();
+  }
+
+  if (stream.dataEnd.dataSectionCrc !== 0) {
+    const crc = crc32(bytes.subarray(0, Number(indexed.dataEndOffset)));
+    if (crc !== stream.dataEnd.dataSectionCrc) {
+      fail(`incorrect data section CRC ${crc} (DataEnd says ${stream.dataEnd.dataSectionCrc})`);
+    }
+  }
+
+  const stats = indexed.statistics;
+  if (stats === undefined) fail("no Statistics record in the summary section");
+  const n = stream.messages.length;
+  if (BigInt(n) !== stats.messageCount) {
+    fail(`Statistics.messageCount is ${stats.messageCount}, the stream has ${n} messages`);
+  }
+  if (indexedMessages.length !== n) {
+    const unindexed = (stream.records.Chunk ?? 0) === 0 ? " (it reads only messages in indexed chunks; the file has no chunk)" : "";
+    fail(`the indexed reader read ${indexedMessages.length} messages, the stream has ${n}${unindexed}`);
+  }
+  for (let i = 1; i < indexedMessages.length; ++i) {
+    if (indexedMessages[i].logTime < indexedMessages[i - 1].logTime) {
+      fail(
+        `indexed reader: message ${i} has log time ${indexedMessages[i].logTime}, before ` +
+          `${indexedMessages[i - 1].logTime} of the one before it`,
+      );
+    }
+  }
+  // The same messages, whichever way they are read.
+  const a = stream.messages.map(messageKey).sort();
+  const b = indexedMessages.map(messageKey).sort();
+  const differ = a.findIndex((k, i) => k !== b[i]);
+  if (differ !== -1) fail("the indexed reader and the stream reader read different messages");
+
+  const chunks = stream.records.Chunk ?? 0;
+  if (stats.chunkCount !== chunks) fail(`Statistics.chunkCount is ${stats.chunkCount}, the file has ${chunks} chunks`);
+  if (indexed.chunkIndexes.length !== chunks) {
+    fail(`${indexed.chunkIndexes.length} ChunkIndex records for ${chunks} chunks`);
+  }
+  if (stats.channelCount !== indexed.channelsById.size) {
+    fail(`Statistics.channelCount is ${stats.channelCount}, the summary has ${indexed.channelsById.size} channels`);
+  }
+  if (stats.schemaCount !== indexed.schemasById.size) {
+    fail(`Statistics.schemaCount is ${stats.schemaCount}, the summary has ${indexed.schemasById.size} schemas`);
+  }
+  if (n > 0) {
+    let min = stream.messages[0].logTime;
+    let max = min;
+    for (const m of stream.messages) {
+      if (m.logTime < min) min = m.logTime;
+      if (m.logTime > max) max = m.logTime;
+    }
+    if (stats.messageStartTime !== min || stats.messageEndTime !== max) {
+      fail(
+        `Statistics message times [${stats.messageStartTime}, ${stats.messageEndTime}], ` +
+          `the messages' [${min}, ${max}]`,
+      );
+    }
+  }
+  const perChannel = new Map();
+  for (const m of stream.messages) perChannel.set(m.channelId, (perChannel.get(m.channelId) ?? 0) + 1);
+  for (const [id, count] of perChannel) {
+    const said = stats.channelMessageCounts.get(id) ?? 0n;
+    if (said !== BigInt(count)) {
+      fail(`Statistics.channelMessageCounts[${id}] is ${said}, the channel has ${count} messages`);
+    }
+    if (!indexed.channelsById.has(id)) fail(`channel ${id} has messages but is not in the summary section`);
+  }
+
+  // 3. decode every message
+  const decoders = new Map(); // schema id -> decoder
+  const channels = [];
+  for (const channel of [...indexed.channelsById.values()].sort((x, y) => x.id - y.id)) {
+    if (channel.messageEncoding !== "cdr") {
+      fail(`channel ${channel.id} (${channel.topic}) has message encoding '${channel.messageEncoding}', not 'cdr'`);
+    }
+    const schema = indexed.schemasById.get(channel.schemaId);
+    if (schema === undefined) fail(`channel ${channel.id} (${channel.topic}): no schema ${channel.schemaId}`);
+    if (!decoders.has(schema.id)) decoders.set(schema.id, makeDecoder(schema));
+    channels.push({
+      id: channel.id,
+      topic: channel.topic,
+      schema: schema.name,
+      schemaId: schema.id,
+      count: perChannel.get(channel.id) ?? 0,
+      metadata: Object.fromEntries(channel.metadata),
+    });
+  }
+  const channelById = new Map(channels.map((c) => [c.id, c]));
+  const csvTopics = new Set(args.csvs.map((c) => c.topic));
+  const byTopic = new Map([...csvTopics].map((t) => [t, { channels: [], decoded: [] }]));
+  for (const c of channels) byTopic.get(c.topic)?.channels.push({ ...c, schemaName: c.schema });
+  // In log-time order; equal log times in file order (the order they were written).
+  const inLogTimeOrder = stream.messages
+    .map((m, i) => ({ m, i }))
+    .sort((x, y) => (x.m.logTime < y.m.logTime ? -1 : x.m.logTime > y.m.logTime ? 1 : x.i - y.i))
+    .map(({ m }) => m);
+  inLogTimeOrder.forEach((m, i) => {
+    const channel = channelById.get(m.channelId);
+    const { reader } = decoders.get(channel.schemaId);
+    let value;
+    try {
+      value = reader.readMessage(m.data);
+    } catch (e) {
+      fail(`${channel.topic} message at log time ${m.logTime} (${i} in log-time order): cdr does not decode as ${channel.schema}: ${oneLine(e)}`);
+    }
+    const trailing = m.data.byteLength - reader.lastReadByteLength();
+    if (trailing > 3) {
+      fail(
+        `${channel.topic} message at log time ${m.logTime}: ${channel.schema} decodes ` +
+          `${reader.lastReadByteLength()} of its ${m.data.byteLength} bytes`,
+      );
+    }
+    byTopic.get(channel.topic)?.decoded.push({ logTime: m.logTime, value });
+  });
+
+  // Every opcode's count, zeros included, in opcode order (Unknown: opcodes MCAP does not define).
+  const records = {};
+  for (const type of RECORD_TYPES) records[type] = stream.records[type] ?? 0;
+  const summary = {
+    records,
+    messages: n,
+    channels: channels.map(({ topic, schema, count, metadata }) => ({ topic, schema, count, metadata })),
+    compression: [...stream.compressions],
+  };
+  process.stdout.write(`${JSON.stringify(summary, jsonReplacer)}\n`);
+
+  // 4. the CSVs
+  for (const { topic, path } of args.csvs) {
+    process.stdout.write(`${await compareCsv(topic, path, byTopic.get(topic), decoders)}\n`);
+  }
+  return 0;
+}
+
+main().then(
+  (code) => {
+    process.exitCode = code;
+  },
+  (e) => {
+    const text = oneLine(e);
+    const file = process.argv[2] ?? "";
+    process.stderr.write(`${text.startsWith("mcap_check: ") ? text : `mcap_check: ${file}: ${text}`}\n`);
+    process.exitCode = 1;
+  },
+);
