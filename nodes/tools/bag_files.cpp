@@ -108,6 +108,10 @@ class DbWriter final : public FileWriter {
                     "VALUES (?, ?, ?, ?)"));
     insert_message_.emplace(
         db_.prepare("INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)"));
+    update_qos_.emplace(db_.prepare("UPDATE topics SET offered_qos_profiles = ? WHERE id = ?"));
+  }
+  void set_offered_qos(std::int64_t topic_id, const std::string& qos) override {
+    update_qos_->bind(1, qos).bind(2, topic_id).run();
   }
   std::int64_t add_topic(const BagTopic& t) override {
     insert_topic_->bind(1, t.name)
@@ -135,6 +139,7 @@ class DbWriter final : public FileWriter {
     commit();
     insert_topic_.reset();  // the statements are finalized before the connection changes mode
     insert_message_.reset();
+    update_qos_.reset();
     // A single self-contained file from now on (the WAL is checkpointed and removed).
     db_.exec("PRAGMA journal_mode=DELETE");
   }
@@ -143,6 +148,7 @@ class DbWriter final : public FileWriter {
   Database db_;
   std::optional<Statement> insert_topic_;
   std::optional<Statement> insert_message_;
+  std::optional<Statement> update_qos_;
   bool in_transaction_ = false;
 };
 
@@ -223,32 +229,49 @@ class McapFileWriter final : public FileWriter {
                                     compression == BagCompression::zstd ? mcap::Compression::zstd
                                                                         : mcap::Compression::none,
                                     768 * 1024}) {}
+  // A topic's schema and channel are written with its first message, or at close for a topic
+  // that had none, so its QoS can still be learnt until then (set_offered_qos).
   std::int64_t add_topic(const BagTopic& t) override {
+    topics_.push_back({t, 0, 0});
+    return static_cast<std::int64_t>(topics_.size());
+  }
+  void set_offered_qos(std::int64_t topic_id, const std::string& qos) override {
+    topics_.at(static_cast<std::size_t>(topic_id - 1)).topic.offered_qos_profiles = qos;
+  }
+  void write(std::int64_t topic_id, std::int64_t timestamp_ns,
+             const std::vector<std::uint8_t>& payload) override {
+    Topic& topic = topics_.at(static_cast<std::size_t>(topic_id - 1));
+    const auto t = static_cast<std::uint64_t>(timestamp_ns);
+    writer_.write(channel_of(topic), ++topic.sequence, t, t,
+                  std::as_bytes(std::span<const std::uint8_t>(payload)));
+  }
+  void commit() override { writer_.flush(); }
+  void close() override {
+    for (Topic& topic : topics_) channel_of(topic);
+    writer_.close();
+  }
+
+ private:
+  struct Topic {
+    BagTopic topic;
+    std::uint16_t channel;  // 0 until written
+    std::uint32_t sequence;
+  };
+  std::uint16_t channel_of(Topic& topic) {
+    if (topic.channel != 0) return topic.channel;
+    const BagTopic& t = topic.topic;
     auto schema = schemas_.find(t.type);
     if (schema == schemas_.end())
       schema =
           schemas_.emplace(t.type, writer_.add_schema(t.type, "ros2idl", ros2idl_schema(t.type)))
               .first;
-    const std::uint16_t id =
-        writer_.add_channel(schema->second, t.name, t.serialization_format,
-                            {{"offered_qos_profiles", t.offered_qos_profiles}});
-    sequences_[id] = 0;
-    return id;
+    topic.channel = writer_.add_channel(schema->second, t.name, t.serialization_format,
+                                        {{"offered_qos_profiles", t.offered_qos_profiles}});
+    return topic.channel;
   }
-  void write(std::int64_t topic_id, std::int64_t timestamp_ns,
-             const std::vector<std::uint8_t>& payload) override {
-    const auto id = static_cast<std::uint16_t>(topic_id);
-    const auto t = static_cast<std::uint64_t>(timestamp_ns);
-    writer_.write(id, ++sequences_[id], t, t,
-                  std::as_bytes(std::span<const std::uint8_t>(payload)));
-  }
-  void commit() override { writer_.flush(); }
-  void close() override { writer_.close(); }
-
- private:
   mcap::Writer writer_;
   std::map<std::string, std::uint16_t> schemas_;
-  std::map<std::uint16_t, std::uint32_t> sequences_;
+  std::vector<Topic> topics_;  // by id - 1
 };
 
 }  // namespace

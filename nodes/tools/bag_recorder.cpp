@@ -8,6 +8,7 @@
 #include <ctime>
 #include <deque>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -124,6 +125,18 @@ BagSummary record_bag(const RecordOptions& options, const StopFn& stop) {
     bool uncommitted = false;
     auto commit_start = std::chrono::steady_clock::now();
     auto last_discovery_check = std::chrono::steady_clock::time_point{};
+    // Topics subscribed before any writer was known (--subscribe-now): their offered QoS is
+    // learnt when a writer appears, before their first message is stored (issue 16: the bags of
+    // `launch --record` had `offered_qos_profiles: []` for 9 of 13 topics).
+    std::map<std::int64_t, const MessageType*> qos_unknown;
+    const auto learn_qos = [&](std::int64_t topic_id) {
+      const auto it = qos_unknown.find(topic_id);
+      if (it == qos_unknown.end()) return;
+      const std::vector<Endpoint> writers = graph.writers(it->second->topic->wire_name);
+      if (writers.empty()) return;
+      file->set_offered_qos(topic_id, offered_qos_profiles_yaml(writers));
+      qos_unknown.erase(it);
+    };
 
     const auto subscribe_ready_topics = [&] {
       for (auto it = waiting.begin(); it != waiting.end();) {
@@ -139,6 +152,7 @@ BagSummary record_bag(const RecordOptions& options, const StopFn& stop) {
         topic.serialization_format = "cdr";
         topic.offered_qos_profiles = offered_qos_profiles_yaml(writers);
         const std::int64_t topic_id = file->add_topic(topic);
+        if (writers.empty()) qos_unknown.emplace(topic_id, &type);
         readers.push_back(std::make_unique<RawReader>(
             graph.participant(), type, reader_qos_matching(writers, type.topic->qos, options.depth),
             [&queue, topic_id](RawSample&& s) {
@@ -156,6 +170,7 @@ BagSummary record_bag(const RecordOptions& options, const StopFn& stop) {
           uncommitted = true;
           commit_start = std::chrono::steady_clock::now();
         }
+        learn_qos(p.topic_id);
         file->write(p.topic_id, p.sample.reception_ns, p.sample.bytes);
       }
       if (uncommitted &&
@@ -168,15 +183,22 @@ BagSummary record_bag(const RecordOptions& options, const StopFn& stop) {
     if (options.subscribe_now) subscribe_ready_topics();
     while (!(stop && stop())) {
       const auto now = std::chrono::steady_clock::now();
-      if (!waiting.empty() && now - last_discovery_check >= std::chrono::milliseconds(100)) {
+      if ((!waiting.empty() || !qos_unknown.empty()) &&
+          now - last_discovery_check >= std::chrono::milliseconds(100)) {
         last_discovery_check = now;
         // A topic is subscribed once a writer is known, with a QoS that matches its writers.
         subscribe_ready_topics();
+        std::vector<std::int64_t> unknown;
+        for (const auto& [id, type] : qos_unknown) unknown.push_back(id);
+        for (const std::int64_t id : unknown) learn_qos(id);
       }
       store(queue.take_all(kPoll));
     }
     readers.clear();  // no more samples
     store(queue.take_all(std::chrono::nanoseconds(0)));
+    std::vector<std::int64_t> unknown;
+    for (const auto& [id, type] : qos_unknown) unknown.push_back(id);
+    for (const std::int64_t id : unknown) learn_qos(id);
   }
   file->close();  // a single self-contained file from now on
   file.reset();

@@ -61,6 +61,9 @@ class FileWriter {
   virtual ~FileWriter() = default;
   /// A topic of the bag; returns its id in the file.
   virtual std::int64_t add_topic(const BagTopic& topic) = 0;
+  /// The QoS its writers offer, learnt after add_topic (a writer that appeared later). MCAP
+  /// writes a channel with its first message (or at close), so this must come before that.
+  virtual void set_offered_qos(std::int64_t topic_id, const std::string& offered_qos_profiles) = 0;
   virtual void write(std::int64_t topic_id, std::int64_t timestamp_ns,
                      const std::vector<std::uint8_t>& payload) = 0;
   /// Makes what was written durable (a transaction, a chunk).

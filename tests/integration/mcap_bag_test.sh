@@ -57,6 +57,16 @@ check_with_npm() {  # check_with_npm BAG
   "$node" "$src/tests/npm/mcap_check.mjs" "$file" "${args[@]}" > "$dir/check.out" 2>&1 ||
     { cat "$dir/check.out"; fail "the npm readers refused $file"; }
   cat "$dir/check.out"
+  # ... and in each MCAP channel's metadata, as the npm reader sees it.
+  python3 - "$dir/check.out" <<'PY' || fail "channel metadata without QoS"
+import json, sys
+summary = json.loads(open(sys.argv[1]).readline())
+bad = [c["topic"] for c in summary["channels"]
+       if c["count"] > 0 and c["metadata"].get("offered_qos_profiles", "[]") == "[]"]
+if bad:
+    print("channels without offered QoS:", bad, file=sys.stderr)
+    sys.exit(1)
+PY
 }
 
 record_mission plain
@@ -66,6 +76,22 @@ grep -q "Storage id:        mcap" "$dir/info.txt" || fail "bag info: $(cat "$dir
 grep -q "Topic: /policy/request | Type: corvus/msg/Request | Count: 90" "$dir/info.txt" ||
   fail "bag info counts: $(cat "$dir/info.txt")"
 grep -q "storage_identifier: mcap" "$dir/plain/metadata.yaml" || fail "metadata.yaml"
+# QoS recorded for every topic with a writer, though `launch --record` subscribes before any
+# writer exists: the offered profiles of each topic that has messages, in metadata.yaml.
+python3 - "$dir/plain/metadata.yaml" <<'PY' || fail "offered QoS missing"
+import sys, yaml
+info = yaml.safe_load(open(sys.argv[1]))["rosbag2_bagfile_information"]
+bad = []
+for t in info["topics_with_message_count"]:
+    m = t["topic_metadata"]
+    profiles = yaml.safe_load(m["offered_qos_profiles"]) or []
+    if t["message_count"] > 0 and not (profiles and "reliability" in profiles[0]):
+        bad.append(m["name"])
+if bad:
+    print("no offered QoS for", bad, file=sys.stderr)
+    sys.exit(1)
+print("offered QoS recorded for every topic with messages")
+PY
 check_with_npm "$dir/plain"
 check_with_npm "$dir/packed"
 grep -q '"zstd"' "$dir/check.out" || fail "the zstd bag has no zstd chunk"
