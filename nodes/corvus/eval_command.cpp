@@ -7,7 +7,17 @@
 // prints the summary and writes the JSON, which is the same bytes for any R. A refusal met while
 // setting up is agreed on (rank 0 prints it once); an episode that fails ends the run naming the
 // rank.
+//
+// Progress (issue 16, --progress auto|always|never), on stderr so that stdout holds the summary
+// alone: `auto` (the default) redraws one line on a terminal after each episode (at most 10 times
+// a second) with a bar, episodes done, episodes/s and the ETA (nodes/corvus/progress.hpp), and
+// prints nothing when stderr is not a terminal; `always` prints plain lines there instead
+// ("eval: 40/100 episodes, 12.3 episodes/s, ETA 0:00:05", at each tenth of the episodes, after
+// 10 s without one and at the last); `never` prints nothing. On R ranks rank 0 shows its own share
+// of the episodes (the ranks do not exchange progress), labelled "eval (rank 0 of R)"; under an
+// MPI launcher stderr is never taken for a terminal (what mpirun forwards it to is unknown).
 #include <cstdio>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -15,6 +25,7 @@
 
 #include "nodes/corvus/commands.hpp"
 #include "nodes/corvus/mpi_world.hpp"
+#include "nodes/corvus/progress.hpp"
 #include "optimize/low_thrust_optimum.hpp"
 #include "policy/eval/earth_imaging_eval.hpp"
 #include "policy/eval/low_thrust_eval.hpp"
@@ -46,6 +57,7 @@ struct EvalOptions {
   std::optional<int> missed_thrust_start_step;  // low_thrust: an injected missed-thrust event
   int missed_thrust_steps = 1;
   bool missed_thrust_steps_given = false;
+  std::string progress = "auto";
 };
 
 /// The ranks of an evaluation: `set_up` once every rank has its env and policy (agreed), after
@@ -60,6 +72,20 @@ struct EvalRun {
     set_up = true;
   }
 };
+
+/// Starts rank 0's progress over its episodes on stderr in `bar` (--progress: the top of this
+/// file), and returns the evaluate_* callback that moves it (none when there is no bar).
+std::function<void(int, int)> start_progress(std::optional<ProgressBar>& bar, const EvalRun& run,
+                                             const EvalOptions& opts) {
+  const bool terminal = is_terminal(stderr) && !parallel::launched_by_mpi();
+  if (!run.writer() || opts.progress == "never" || (opts.progress == "auto" && !terminal))
+    return {};
+  const int ranks = run.comm.size();
+  bar.emplace(ranks == 1 ? std::string("eval") : "eval (rank 0 of " + std::to_string(ranks) + ")",
+              parallel::share_of(opts.episodes, 0, ranks).count(), "episodes", stderr, terminal);
+  bar->set_columns(terminal_columns(stderr));
+  return [&bar](int done, int) { bar->update(done); };
+}
 
 /// Stores the mean return as the policy file's evaluation score (--record-score).
 void store_evaluation_score(const std::string& path, const std::vector<double>& returns) {
@@ -115,8 +141,10 @@ int run_small_body_eval(EvalRun& run, const EvalOptions& opts, bool policy_file)
       : opts.policy == "baseline" ? policy::make_small_body_baseline_policy()
                                   : policy::make_small_body_network_policy(opts.policy, env);
   run.agree_set_up();
-  policy::SmallBodyEvalResult result =
-      policy::evaluate_small_body(env, *pi, opts.episodes, opts.seed, outages, run.comm);
+  std::optional<ProgressBar> bar;
+  policy::SmallBodyEvalResult result = policy::evaluate_small_body(
+      env, *pi, opts.episodes, opts.seed, outages, run.comm, start_progress(bar, run, opts));
+  if (bar) bar->finish();
   result.shield_enabled = opts.shield == "on";
   return report(run, opts, policy_file, policy::format_small_body_summary(result),
                 policy::small_body_eval_json(result), result.episodes);
@@ -151,8 +179,10 @@ int run_low_thrust_eval(EvalRun& run, const EvalOptions& opts, bool policy_file,
       policy_file ? policy::make_low_thrust_network_policy(opts.policy, true)
                   : policy::make_low_thrust_coast_policy();
   run.agree_set_up();
-  policy::LowThrustEvalResult result =
-      policy::evaluate_low_thrust(env, *pi, opts.episodes, opts.seed, run.comm);
+  std::optional<ProgressBar> bar;
+  policy::LowThrustEvalResult result = policy::evaluate_low_thrust(
+      env, *pi, opts.episodes, opts.seed, run.comm, start_progress(bar, run, opts));
+  if (bar) bar->finish();
   result.shield_enabled = shield;
   // The optimality gap of a policy file against the optimum of the problem it flew (issue 14):
   // only the unperturbed transcription has a deterministic optimum.
@@ -198,8 +228,10 @@ int run_eval(EvalRun& run, EvalOptions& opts, bool shield_given, bool mte_steps_
       : opts.policy == "baseline" ? policy::make_baseline_policy()
                                   : policy::make_earth_imaging_network_policy(opts.policy);
   run.agree_set_up();
-  policy::EarthImagingEvalResult result =
-      policy::evaluate_earth_imaging(env, *pi, opts.episodes, opts.seed, run.comm);
+  std::optional<ProgressBar> bar;
+  policy::EarthImagingEvalResult result = policy::evaluate_earth_imaging(
+      env, *pi, opts.episodes, opts.seed, run.comm, start_progress(bar, run, opts));
+  if (bar) bar->finish();
   result.shield_enabled = opts.shield == "on";
   return report(run, opts, policy_file, policy::format_earth_imaging_summary(result),
                 policy::earth_imaging_eval_json(result), result.episodes);
@@ -255,6 +287,11 @@ Command add_eval_command(CLI::App& app) {
                                            "low_thrust: the injected event's length in segments")
                                ->check(CLI::Range(1, 10'000))
                                ->capture_default_str();
+  cmd->add_option("--progress", opts->progress,
+                  "auto: a progress bar on stderr when it is a terminal, else nothing; always: "
+                  "the bar, or plain lines when not a terminal; never: nothing")
+      ->check(CLI::IsMember({"auto", "always", "never"}))
+      ->capture_default_str();
 
   return [opts, shield_option, mte_steps]() {
     RunWorld world;

@@ -3,6 +3,16 @@
 //
 //   corvus train --scenario NAME --config FILE --out POLICY [--seed S] [--threads N]
 //                [--resume CKPT] [--checkpoint CKPT] [--log CSV] [--set key.path=value ...]
+//                [--progress auto|always|never]
+//
+// Progress (issue 16), on stdout: on a terminal, one line redrawn after every update (at most 10
+// times a second) with a bar, updates done, updates/s, steps/s, the mean return of the latest
+// update in which episodes ended and the ETA (nodes/corvus/progress.hpp); anywhere else the
+// trainer's plain line every log_every_updates updates and at the last ("update 8/40  steps
+// 3072/15360 ...  ETA 0:00:07", the format of before the bar). `auto` (the default) and `always`
+// are the same here (`always` is for eval, whose plain lines are off by default); `never` prints
+// neither. Under an MPI launcher the output is never taken for a terminal: OpenMPI gives rank 0 a
+// pseudo-terminal for stdout even when mpirun's own output goes to a file.
 //
 // Everything that can be refused is refused before training starts and before anything is
 // written (exit 2, one line): a missing or bad config, a --scenario that is not the config's, bad
@@ -18,15 +28,19 @@
 // (`kill -INT` of each rank's pid) stops at the end of the update as in one process.
 #include <algorithm>
 #include <atomic>
+#include <chrono>
+#include <cmath>
 #include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "nodes/corvus/commands.hpp"
 #include "nodes/corvus/mpi_world.hpp"
+#include "nodes/corvus/progress.hpp"
 #include "policy/env/training_env.hpp"
 #include "policy/parallel/communicator.hpp"
 #include "policy/ppo/train_config.hpp"
@@ -47,6 +61,7 @@ struct TrainOptions {
   std::string checkpoint;
   std::string log;
   std::vector<std::string> overrides;
+  std::string progress = "auto";
 };
 
 // The SIGINT flag: the handler does nothing else (a lock-free atomic store is async-signal-safe).
@@ -107,6 +122,11 @@ Command add_train_command(CLI::App& app) {
   cmd->add_option("--checkpoint", opts->checkpoint, "Checkpoint file (default: <out>.ckpt)");
   cmd->add_option("--log", opts->log, "CSV log, one row per update");
   cmd->add_option("--set", opts->overrides, "Override a scenario key: key.path=value")->take_all();
+  cmd->add_option("--progress", opts->progress,
+                  "auto: a progress bar on a terminal, else a line every log_every_updates "
+                  "updates; always: the same; never: neither")
+      ->check(CLI::IsMember({"auto", "always", "never"}))
+      ->capture_default_str();
 
   return [opts, cmd]() {
     RunWorld world;
@@ -153,7 +173,33 @@ Command add_train_command(CLI::App& app) {
     options.code_version = build_code_version();
     options.stop = &interrupt_requested;
     options.communicator = &comm;
-    if (!world.writer()) options.progress = nullptr;
+    // Progress on rank 0 (the top of this file): the bar on a terminal, else the plain lines.
+    std::optional<ProgressBar> bar;
+    const bool terminal = is_terminal(stdout) && !parallel::launched_by_mpi();
+    if (!world.writer() || opts->progress == "never" || terminal) options.progress = nullptr;
+    if (world.writer() && opts->progress != "never" && terminal) {
+      // The mean return shown is the latest update's in which episodes ended.
+      options.on_update = [&bar,
+                           mean_return = std::nan("")](const policy::TrainProgress& p) mutable {
+        const ProgressBar::Clock::time_point now = ProgressBar::Clock::now();
+        if (!bar) {  // started with the run: a resumed run's earlier updates are not in the rate
+          bar.emplace("train", p.updates_total, "updates", stdout, true,
+                      now - std::chrono::duration_cast<ProgressBar::Clock::duration>(
+                                std::chrono::duration<double>(p.elapsed_seconds)),
+                      p.first_update);
+          bar->set_columns(terminal_columns(stdout));
+        }
+        if (!std::isnan(p.mean_return)) mean_return = p.mean_return;
+        char extra[96];
+        if (std::isnan(mean_return)) {
+          std::snprintf(extra, sizeof extra, "%.0f steps/s, mean return -", p.steps_per_s);
+        } else {
+          std::snprintf(extra, sizeof extra, "%.0f steps/s, mean return %.2f", p.steps_per_s,
+                        mean_return);
+        }
+        bar->update(p.updates_done, extra, now);
+      };
+    }
     const policy::TrainingEnvFactory factory = [&config](int) {
       return policy::make_training_env(config.scenario, config.scenario_overrides, config.shield);
     };
@@ -172,6 +218,7 @@ Command add_train_command(CLI::App& app) {
     }
     const SigintGuard sigint;
     const policy::TrainResult result = policy::train_ppo(config, factory, options);
+    if (bar) bar->finish();
     if (!world.writer()) return result.interrupted ? 130 : 0;
     // This run's figures (`corvus bench train` reads this line): rank 0's wall time in the
     // exchanges between ranks, and in the waits for the slowest rank before them.

@@ -206,15 +206,19 @@ EarthImagingEpisodeMetrics run_earth_imaging_episode(EarthImagingEnv& env,
 
 EarthImagingEvalResult evaluate_earth_imaging(EarthImagingEnv& env, EarthImagingPolicy& policy,
                                               int episodes, std::uint64_t seed,
-                                              parallel::Communicator& comm) {
+                                              parallel::Communicator& comm,
+                                              const std::function<void(int, int)>& on_episode) {
   EarthImagingEvalResult r;
   r.policy = policy.name();
   r.site = env.scenario().site.name;
   for (int i = 0; i < env.safety_shield().state_count(); ++i)
     r.rule_names.push_back(env.safety_shield().state_name(i));
-  r.episodes = parallel::run_shared<EarthImagingEpisodeMetrics>(comm, episodes, "eval", [&](int i) {
-    return run_earth_imaging_episode(env, policy, seed + static_cast<std::uint64_t>(i));
-  });
+  r.episodes = parallel::run_shared<EarthImagingEpisodeMetrics>(
+      comm, episodes, "eval",
+      [&](int i) {
+        return run_earth_imaging_episode(env, policy, seed + static_cast<std::uint64_t>(i));
+      },
+      on_episode);
   return r;
 }
 

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -80,9 +81,12 @@ struct EarthImagingEvalResult {
 
 /// Runs `episodes` episodes with seeds seed, seed+1, ..., split over the ranks of `comm` (each
 /// rank flies its share with its own env and policy; every rank returns all episodes in order).
+/// `on_episode` (if set) is called after each episode this rank flies, with (done, total) of its
+/// own share (parallel::run_shared).
 EarthImagingEvalResult evaluate_earth_imaging(
     EarthImagingEnv& env, EarthImagingPolicy& policy, int episodes, std::uint64_t seed,
-    parallel::Communicator& comm = parallel::single_process());
+    parallel::Communicator& comm = parallel::single_process(),
+    const std::function<void(int done, int total)>& on_episode = {});
 
 /// One episode (also used by tests and benchmarks).
 EarthImagingEpisodeMetrics run_earth_imaging_episode(EarthImagingEnv& env,

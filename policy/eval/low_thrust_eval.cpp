@@ -103,14 +103,16 @@ LowThrustEpisodeMetrics LowThrustMetricsAccumulator::finish(std::uint64_t trajec
 }
 
 LowThrustEvalResult evaluate_low_thrust(LowThrustEnv& env, LowThrustPolicy& policy, int episodes,
-                                        std::uint64_t seed, parallel::Communicator& comm) {
+                                        std::uint64_t seed, parallel::Communicator& comm,
+                                        const std::function<void(int, int)>& on_episode) {
   LowThrustEvalResult result;
   result.policy = policy.name();
   result.environment = std::string(sim::low_thrust_environment_name(env.scenario().environment));
   result.success_tolerance = env.scenario().success_tolerance;
   result.initial_mass_kg = env.scenario().units.mass_kg;
-  result.episodes =
-      parallel::run_shared<LowThrustEpisodeMetrics>(comm, episodes, "eval", [&](int e) {
+  result.episodes = parallel::run_shared<LowThrustEpisodeMetrics>(
+      comm, episodes, "eval",
+      [&](int e) {
         const std::uint64_t s = seed + static_cast<std::uint64_t>(e);
         policy.begin_episode(s);
         auto o = env.reset(s);
@@ -122,7 +124,8 @@ LowThrustEvalResult evaluate_low_thrust(LowThrustEnv& env, LowThrustPolicy& poli
           o = r.observation;
         }
         return metrics.finish(env.trajectory_hash());
-      });
+      },
+      on_episode);
   // The faults are latched once, when the env is built: every rank's record is the same.
   result.faults = env.faults();
   return result;

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -84,10 +85,12 @@ struct LowThrustEvalResult {
 };
 
 /// Runs `episodes` episodes with seeds seed, seed+1, ..., split over the ranks of `comm` (every
-/// rank returns all episodes in order).
-LowThrustEvalResult evaluate_low_thrust(LowThrustEnv& env, LowThrustPolicy& policy, int episodes,
-                                        std::uint64_t seed,
-                                        parallel::Communicator& comm = parallel::single_process());
+/// rank returns all episodes in order). `on_episode` (if set) is called after each episode this
+/// rank flies, with (done, total) of its own share (parallel::run_shared).
+LowThrustEvalResult evaluate_low_thrust(
+    LowThrustEnv& env, LowThrustPolicy& policy, int episodes, std::uint64_t seed,
+    parallel::Communicator& comm = parallel::single_process(),
+    const std::function<void(int done, int total)>& on_episode = {});
 
 std::string low_thrust_eval_json(const LowThrustEvalResult& result);
 std::string format_low_thrust_summary(const LowThrustEvalResult& result);

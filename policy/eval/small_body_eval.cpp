@@ -94,7 +94,8 @@ SmallBodyEpisodeMetrics run_small_body_episode(SmallBodyEnv& env, SmallBodyPolic
 
 SmallBodyEvalResult evaluate_small_body(SmallBodyEnv& env, SmallBodyPolicy& policy, int episodes,
                                         std::uint64_t seed, std::span<const sim::DsnOutage> outages,
-                                        parallel::Communicator& comm) {
+                                        parallel::Communicator& comm,
+                                        const std::function<void(int, int)>& on_episode) {
   env.set_outages(outages);
   SmallBodyEvalResult r;
   r.policy = policy.name();
@@ -106,9 +107,12 @@ SmallBodyEvalResult evaluate_small_body(SmallBodyEnv& env, SmallBodyPolicy& poli
   for (int i = 0; i < env.safety_shield().state_count(); ++i)
     r.rule_names.push_back(env.safety_shield().state_name(i));
   r.action_names = small_body_action_names(env.mdp().navigation_action);
-  r.episodes = parallel::run_shared<SmallBodyEpisodeMetrics>(comm, episodes, "eval", [&](int i) {
-    return run_small_body_episode(env, policy, seed + static_cast<std::uint64_t>(i));
-  });
+  r.episodes = parallel::run_shared<SmallBodyEpisodeMetrics>(
+      comm, episodes, "eval",
+      [&](int i) {
+        return run_small_body_episode(env, policy, seed + static_cast<std::uint64_t>(i));
+      },
+      on_episode);
   return r;
 }
 

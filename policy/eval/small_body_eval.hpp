@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -192,11 +193,13 @@ SmallBodyEpisodeMetrics run_small_body_episode(SmallBodyEnv& env, SmallBodyPolic
                                                std::uint64_t seed);
 /// Sets `outages` on `env` (replacing any set before; none by default) and runs `episodes`
 /// episodes with seeds seed, seed+1, ..., split over the ranks of `comm` (every rank returns all
-/// episodes in order).
-SmallBodyEvalResult evaluate_small_body(SmallBodyEnv& env, SmallBodyPolicy& policy, int episodes,
-                                        std::uint64_t seed,
-                                        std::span<const sim::DsnOutage> outages = {},
-                                        parallel::Communicator& comm = parallel::single_process());
+/// episodes in order). `on_episode` (if set) is called after each episode this rank flies, with
+/// (done, total) of its own share (parallel::run_shared).
+SmallBodyEvalResult evaluate_small_body(
+    SmallBodyEnv& env, SmallBodyPolicy& policy, int episodes, std::uint64_t seed,
+    std::span<const sim::DsnOutage> outages = {},
+    parallel::Communicator& comm = parallel::single_process(),
+    const std::function<void(int done, int total)>& on_episode = {});
 
 /// The Sec. IV.F bins summed over the episodes (empty when they were not kept).
 std::vector<SmallBodyCovarianceBin> pooled_covariance_bins(const SmallBodyEvalResult& result);

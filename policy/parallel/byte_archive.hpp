@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -111,17 +112,26 @@ class ByteReader {
   std::size_t offset_ = 0;
 };
 
+/// After each item a rank runs: (items done, items to do) of that rank's own share (n of n in one
+/// process), for a progress display (`corvus eval`).
+using ItemProgress = std::function<void(int done, int total)>;
+
 /// Runs items 0 .. n-1 split over the ranks (rank r runs share_of(n, r, size), in order, with
 /// `run(i)` returning a record with visit_fields) and returns every record in item order on
 /// every rank. On several ranks, an item that throws ends the run (abort_run), naming the rank,
-/// the item and `what` ("eval", ...).
+/// the item and `what` ("eval", ...). `on_item` (if set) is called on this rank after each of its
+/// items with its count of its own share: the ranks do not exchange progress.
 template <class Record, class Run>
-std::vector<Record> run_shared(Communicator& comm, int n, std::string_view what, Run&& run) {
+std::vector<Record> run_shared(Communicator& comm, int n, std::string_view what, Run&& run,
+                               const ItemProgress& on_item = {}) {
   const Share mine = share_of(n, comm.rank(), comm.size());
   std::vector<Record> records;
   records.reserve(static_cast<std::size_t>(comm.size() == 1 ? n : mine.count()));
   if (comm.size() == 1) {
-    for (int i = 0; i < n; ++i) records.push_back(run(i));
+    for (int i = 0; i < n; ++i) {
+      records.push_back(run(i));
+      if (on_item) on_item(i + 1, n);
+    }
     return records;
   }
   for (int i = mine.begin; i < mine.end; ++i) {
@@ -133,6 +143,7 @@ std::vector<Record> run_shared(Communicator& comm, int n, std::string_view what,
                          std::to_string(i) + ": " + e.what(),
                      1);
     }
+    if (on_item) on_item(i - mine.begin + 1, mine.count());
   }
   ByteWriter writer;
   for (const Record& r : records) writer(r);

@@ -885,7 +885,7 @@ TrainResult train_on_ranks(const TrainConfig& config, const TrainingEnvFactory& 
     }
     ++update;
 
-    // 5. Records: the CSV row, the progress line, checkpoints.
+    // 5. Records: the CSV row, the progress callback and line, checkpoints.
     const Clock::time_point now = Clock::now();
     const double update_seconds = std::chrono::duration<double>(now - update_start).count();
     rollout_seconds += std::chrono::duration<double>(rollout_end - update_start).count();
@@ -907,6 +907,16 @@ TrainResult train_on_ranks(const TrainConfig& config, const TrainingEnvFactory& 
                  .minibatches = n_mb,
                  .learning_rate = learning_rate,
                  .steps_per_s = static_cast<double>(batch) / update_seconds});
+    }
+    if (writer && options.on_update) {
+      options.on_update({.updates_done = update,
+                         .updates_total = num_updates,
+                         .first_update = first_update,
+                         .steps = global_step,
+                         .total_steps = num_updates * batch,
+                         .steps_per_s = run_steps_per_s,
+                         .mean_return = mean_return,
+                         .elapsed_seconds = run_seconds});
     }
     if (writer && options.progress &&
         (update % config.log_every_updates == 0 || update == num_updates)) {

@@ -1,7 +1,8 @@
 // The PPO trainer loop (Schulman et al. 2017, with the CleanRL ppo.py checklist): vectorised
 // TrainingEnvs stepped by a pool of threads, GAE, minibatch epochs of the clipped surrogate,
-// checkpoints, `--resume`, a progress line and a CSV log. The whole algorithm is in trainer.cpp;
-// the checkpoint and log files are read and written in trainer_io.cpp.
+// checkpoints, `--resume`, a progress line (or a callback after each update) and a CSV log. The
+// whole algorithm is in trainer.cpp; the checkpoint and log files are read and written in
+// trainer_io.cpp.
 //
 // Determinism: the same seed and config give the same policy file bit for bit whatever the thread
 // count, because every random draw comes from a stream owned by one environment or by the
@@ -36,6 +37,19 @@ namespace corvus::policy {
 /// (same scenario, same overrides); the index is for factories that want it.
 using TrainingEnvFactory = std::function<std::unique_ptr<TrainingEnv>(int env_index)>;
 
+/// What train_ppo tells TrainerOptions::on_update after each update, on rank 0.
+struct TrainProgress {
+  long long updates_done = 0;   ///< PPO updates done in total (resumed ones included)
+  long long updates_total = 0;  ///< the config's num_updates
+  long long first_update = 0;   ///< updates done before this call (a resumed checkpoint's)
+  long long steps = 0;          ///< environment steps trained in total
+  long long total_steps = 0;    ///< updates_total x the batch
+  double steps_per_s = 0.0;     ///< this call's steps over its wall time
+  /// Mean undiscounted return of the episodes that ended in this update (NaN: none did).
+  double mean_return = std::numeric_limits<double>::quiet_NaN();
+  double elapsed_seconds = 0.0;  ///< wall time of this call so far
+};
+
 struct TrainerOptions {
   std::uint64_t seed = 0;
   int threads = 1;               ///< rollout threads (capped at num_envs); never changes results
@@ -50,6 +64,9 @@ struct TrainerOptions {
   const std::atomic<bool>* stop = nullptr;
   /// The ranks of the run (nullptr = this process alone). Never changes results.
   parallel::Communicator* communicator = nullptr;
+  /// Called on rank 0 after every update (empty = none), whatever `progress` is: `corvus train`
+  /// draws its terminal progress bar from it (nodes/corvus/progress.hpp).
+  std::function<void(const TrainProgress&)> on_update;
 };
 
 struct TrainResult {
