@@ -68,7 +68,7 @@ struct BagSummary {
   enum class Metadata : std::uint8_t { ok, missing, stale, unreadable };
   std::string directory;
   BagStorage storage = BagStorage::sqlite3;  ///< of its files (a bag has one kind)
-  std::vector<std::string> files;  ///< relative to `directory`
+  std::vector<std::string> files;            ///< relative to `directory`
   std::uint64_t size_bytes = 0;
   std::int64_t start_ns = 0;  ///< first message, ns since the Unix epoch (0 if empty)
   std::int64_t end_ns = 0;    ///< last message

@@ -9,9 +9,9 @@
 #include <string_view>
 #include <vector>
 
+#include "nodes/tools/bag_storage.hpp"
 #include "nodes/tools/message_value.hpp"
 #include "nodes/tools/raw_endpoint.hpp"
-#include "nodes/tools/bag_storage.hpp"
 
 namespace corvus::tools {
 

@@ -104,8 +104,11 @@ class DbWriter final : public FileWriter {
     db_.exec("PRAGMA synchronous=NORMAL");
     db_.exec(kSchema);
     insert_topic_.emplace(
-        db_.prepare("INSERT INTO topics (name, type, serialization_format, offered_qos_profiles) "
-                    "VALUES (?, ?, ?, ?)"));
+        db_.prepare("INSERT INTO topics (name, type, serialization_format, offered_qos_profiles, "
+                    "type_description_hash) VALUES (?, ?, ?, ?, '')"));
+    insert_definition_.emplace(db_.prepare(
+        "INSERT INTO message_definitions (topic_type, encoding, encoded_message_definition, "
+        "type_description_hash) VALUES (?, 'ros2idl', ?, '')"));
     insert_message_.emplace(
         db_.prepare("INSERT INTO messages (topic_id, timestamp, data) VALUES (?, ?, ?)"));
     update_qos_.emplace(db_.prepare("UPDATE topics SET offered_qos_profiles = ? WHERE id = ?"));
@@ -119,7 +122,12 @@ class DbWriter final : public FileWriter {
         .bind(3, t.serialization_format)
         .bind(4, t.offered_qos_profiles)
         .run();
-    return db_.last_insert_rowid();
+    const std::int64_t id = db_.last_insert_rowid();
+    if (std::find(defined_.begin(), defined_.end(), t.type) == defined_.end()) {
+      insert_definition_->bind(1, t.type).bind(2, ros2idl_schema(t.type)).run();
+      defined_.push_back(t.type);
+    }
+    return id;
   }
   void write(std::int64_t topic_id, std::int64_t timestamp_ns,
              const std::vector<std::uint8_t>& payload) override {
@@ -140,6 +148,7 @@ class DbWriter final : public FileWriter {
     insert_topic_.reset();  // the statements are finalized before the connection changes mode
     insert_message_.reset();
     update_qos_.reset();
+    insert_definition_.reset();
     // A single self-contained file from now on (the WAL is checkpointed and removed).
     db_.exec("PRAGMA journal_mode=DELETE");
   }
@@ -149,6 +158,8 @@ class DbWriter final : public FileWriter {
   std::optional<Statement> insert_topic_;
   std::optional<Statement> insert_message_;
   std::optional<Statement> update_qos_;
+  std::optional<Statement> insert_definition_;
+  std::vector<std::string> defined_;  // the types in message_definitions
   bool in_transaction_ = false;
 };
 
@@ -294,6 +305,19 @@ void for_each_stored_message(const std::string& path, const std::string& topic, 
     return for_each_mcap_message(path, topic, max_id, f);
   try {
     for_each_db_message(path, topic, max_id, f);
+  } catch (const SqliteError& e) {
+    throw StorageError(e.what());
+  }
+}
+
+void store_metadata(const std::string& path, const std::string& metadata_yaml) {
+  if (storage_of_file(path) != BagStorage::sqlite3) return;
+  try {
+    Database db(path, Database::Mode::read_write);
+    db.prepare("INSERT INTO metadata (metadata_version, metadata) VALUES (?, ?)")
+        .bind(1, static_cast<std::int64_t>(kMetadataVersion))
+        .bind(2, metadata_yaml)
+        .run();
   } catch (const SqliteError& e) {
     throw StorageError(e.what());
   }

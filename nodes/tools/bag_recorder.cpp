@@ -204,7 +204,9 @@ BagSummary record_bag(const RecordOptions& options, const StopFn& stop) {
   file.reset();
 
   BagSummary bag = read_bag(dir.string());
-  write_file_atomically((dir / kMetadataFile).string(), metadata_yaml(bag));
+  const std::string metadata = metadata_yaml(bag);
+  detail::store_metadata((dir / data_file).string(), metadata);
+  write_file_atomically((dir / kMetadataFile).string(), metadata);
   bag.metadata = BagSummary::Metadata::ok;
   bag.metadata_note.clear();
   return bag;

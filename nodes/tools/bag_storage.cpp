@@ -262,7 +262,7 @@ std::string metadata_yaml(const BagSummary& bag) {
   const std::string duration = std::to_string(bag.end_ns - bag.start_ns);
   const std::string start = std::to_string(bag.start_ns);
   std::string y = "rosbag2_bagfile_information:\n";
-  y += "  version: 5\n";
+  y += "  version: " + std::to_string(detail::kMetadataVersion) + "\n";
   y += "  storage_identifier: " + std::string(detail::storage_identifier(bag.storage)) + "\n";
   y += "  duration:\n    nanoseconds: " + duration + "\n";
   y += "  starting_time:\n    nanoseconds_since_epoch: " + start + "\n";
@@ -275,6 +275,7 @@ std::string metadata_yaml(const BagSummary& bag) {
     y += "        type: " + t.type + "\n";
     y += "        serialization_format: " + t.serialization_format + "\n";
     y += "        offered_qos_profiles: " + yaml_quoted(t.offered_qos_profiles) + "\n";
+    y += "        type_description_hash: \"\"\n";
     y += "      message_count: " + std::to_string(t.message_count) + "\n";
   }
   y += "  compression_format: \"\"\n";
@@ -288,6 +289,8 @@ std::string metadata_yaml(const BagSummary& bag) {
     y += "      duration:\n        nanoseconds: " + duration + "\n";
     y += "      message_count: " + std::to_string(bag.message_count) + "\n";
   }
+  y += "  custom_data: ~\n";
+  y += "  ros_distro: \"\"\n";
   return y;
 }
 

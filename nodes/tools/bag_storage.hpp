@@ -71,6 +71,10 @@ class FileWriter {
   /// Commits and closes the file (a self-contained file from then on).
   virtual void close() = 0;
 };
+/// Stores metadata.yaml's text in a sqlite3 file's metadata table, as rosbag2 does when a
+/// recording ends (nothing for MCAP). Throws StorageError naming the file.
+void store_metadata(const std::string& path, const std::string& metadata_yaml);
+
 /// Creates `path`; throws ToolError naming it.
 std::unique_ptr<FileWriter> create_file_writer(const std::string& path, BagStorage storage,
                                                BagCompression compression);
@@ -79,13 +83,27 @@ inline constexpr std::string_view kMetadataFile = "metadata.yaml";
 /// How long record and play wait between looks at stop().
 inline constexpr auto kPoll = std::chrono::milliseconds(50);
 
-/// The tables and index of a bag's database (rosbag2's sqlite3 storage).
+/// The tables and index of a bag's database: rosbag2's sqlite3 storage at its schema version 4
+/// (ROS 2 Iron and later: the schema and metadata tables, each type's definition in
+/// message_definitions, topics with type_description_hash). corvus computes no RIHS01 type
+/// hashes: the hash columns are empty, as rosbag2 writes them when it has none.
 inline constexpr std::string_view kSchema =
+    "CREATE TABLE schema(schema_version INTEGER PRIMARY KEY, ros_distro TEXT NOT NULL);"
+    "CREATE TABLE metadata(id INTEGER PRIMARY KEY, metadata_version INTEGER NOT NULL, "
+    "metadata TEXT NOT NULL);"
     "CREATE TABLE topics(id INTEGER PRIMARY KEY, name TEXT NOT NULL, type TEXT NOT NULL, "
-    "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL);"
+    "serialization_format TEXT NOT NULL, offered_qos_profiles TEXT NOT NULL, "
+    "type_description_hash TEXT NOT NULL);"
+    "CREATE TABLE message_definitions(id INTEGER PRIMARY KEY, topic_type TEXT NOT NULL, "
+    "encoding TEXT NOT NULL, encoded_message_definition TEXT NOT NULL, "
+    "type_description_hash TEXT NOT NULL);"
     "CREATE TABLE messages(id INTEGER PRIMARY KEY, topic_id INTEGER NOT NULL, "
     "timestamp INTEGER NOT NULL, data BLOB NOT NULL);"
-    "CREATE INDEX timestamp_idx ON messages (timestamp ASC);";
+    "CREATE INDEX timestamp_idx ON messages (timestamp ASC);"
+    "INSERT INTO schema (schema_version, ros_distro) VALUES (4, '');";
+/// metadata.yaml's version (rosbag2's metadata version 9: type_description_hash per topic,
+/// ros_distro, custom_data), also stored in the database's metadata table.
+inline constexpr int kMetadataVersion = 9;
 
 /// `t` in local time as strftime's `format` writes it ("?" if it does not fit).
 std::string local_time_text(std::time_t t, const char* format);

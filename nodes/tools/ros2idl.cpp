@@ -62,7 +62,10 @@ std::string ros2idl_schema(std::string_view ros_type) {
   for (const msg::IdlFile& f : msg::idl_files()) {
     if (!std::regex_search(f.text.begin(), f.text.end(), defines)) continue;
     std::vector<std::string> includes;
-    std::string out = without_includes(f.text, includes);
+    // rosbag2's ros2idl encoding (docs/message_definition_encoding.md): every definition, the
+    // first one too, after a line of 80 '=' and "IDL: <package resource name>".
+    std::string out = std::string(80, '=') + "\nIDL: " + std::string(ros_type) + "\n" +
+                      without_includes(f.text, includes);
     std::vector<std::string> done = {std::string(f.name)};
     append_dependencies(includes, done, out);
     return out;

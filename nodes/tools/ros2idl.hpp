@@ -1,8 +1,9 @@
 // The ros2idl definition of a corvus message type, as bags carry it (MCAP schemas of encoding
-// "ros2idl", rosbag2's message_definitions): the IDL file that defines the type, its #include
-// lines removed, followed by each file it includes (transitively), each after a line of 80 '='
-// and a line "IDL: corvus/msg/<first struct of that file>" (the layout of rosbag2's ros2idl
-// definitions, which Foxglove's ros2idl parser reads).
+// "ros2idl", rosbag2's message_definitions), in rosbag2's ros2idl encoding
+// (rosbag2 docs/message_definition_encoding.md): each definition after a line of 80 '=' and a line
+// "IDL: <package resource name>": first the IDL file that defines the type (as "IDL: corvus/msg/
+// <Type>"), its #include lines removed, then each file it includes, transitively (named after
+// the first struct it defines). Foxglove's ros2idl parser reads this.
 #pragma once
 
 #include <string>

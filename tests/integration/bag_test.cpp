@@ -263,7 +263,7 @@ TEST(BagRoundTrip, RecordInfoPlayReproducesPayloadsAndTiming) {
     const std::string text((std::istreambuf_iterator<char>(meta)),
                            std::istreambuf_iterator<char>());
     EXPECT_NE(
-        text.find("rosbag2_bagfile_information:\n  version: 5\n  storage_identifier: sqlite3\n"),
+        text.find("rosbag2_bagfile_information:\n  version: 9\n  storage_identifier: sqlite3\n"),
         std::string::npos)
         << text;
     EXPECT_NE(text.find("  message_count: 28\n"), std::string::npos) << text;
