@@ -141,15 +141,24 @@ add_library(corvus_tools STATIC
   tools/bag_player.cpp
   tools/bag_recorder.cpp
   tools/bag_storage.cpp
+  tools/bridge.cpp
   tools/graph.cpp
   tools/mcap.cpp
   tools/message_value.cpp
   tools/raw_endpoint.cpp
   tools/ros2idl.cpp
   tools/sqlite.cpp
-  tools/topic_tools.cpp)
+  tools/topic_tools.cpp
+  tools/ws_server.cpp)
+# websocketpp 0.8.2 does not compile as C++20: its one user is built as C++17.
+set_source_files_properties(tools/ws_server.cpp PROPERTIES COMPILE_OPTIONS "-std=c++17")
 corvus_headers(corvus_tools DIRS nodes/tools)
+# The bridge: websocketpp (Debian's libwebsocketpp-dev, over Boost.Asio) and nlohmann JSON.
+find_package(websocketpp REQUIRED)
+find_package(Boost REQUIRED)
+find_package(Threads REQUIRED)
 target_link_libraries(corvus_tools PUBLIC corvus_dds SQLite::SQLite3 yaml-cpp PRIVATE corvus_sim
-                      PkgConfig::ZSTD)
+                      PkgConfig::ZSTD websocketpp::websocketpp Boost::boost Threads::Threads
+                      nlohmann_json::nlohmann_json)
 
 add_subdirectory(corvus)

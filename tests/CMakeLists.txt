@@ -301,6 +301,12 @@ if(NODE_EXECUTABLE)
                    ${CMAKE_SOURCE_DIR} ${NODE_EXECUTABLE} 185)
   set_tests_properties(integration.mcap_bag PROPERTIES LABELS integration TIMEOUT 300
                        FIXTURES_REQUIRED dds_shm)
+  # corvus bridge through Foxglove's WebSocket protocol client (tests/npm/bridge_check.mjs).
+  add_test(NAME integration.bridge
+           COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/bridge_test.sh ${CORVUS_EXE}
+                   ${CMAKE_SOURCE_DIR} ${NODE_EXECUTABLE} 187)
+  set_tests_properties(integration.bridge PROPERTIES LABELS integration TIMEOUT 300
+                       FIXTURES_REQUIRED dds_shm)
 endif()
 
 # A repeated eval option takes its last value (scripts/run passes defaults, users override them).

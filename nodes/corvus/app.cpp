@@ -11,6 +11,7 @@ Verbs add_verbs(CLI::App& app) {
   verbs.emplace_back("launch", add_launch_command(app));
   verbs.emplace_back("topic", add_topic_command(app));
   verbs.emplace_back("bag", add_bag_command(app));
+  verbs.emplace_back("bridge", add_bridge_command(app));
   verbs.emplace_back("outage", add_outage_command(app));
   verbs.emplace_back("optimize", add_optimize_command(app));
   verbs.emplace_back("fault", add_fault_command(app));

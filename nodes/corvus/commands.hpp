@@ -44,6 +44,7 @@ Command add_train_command(CLI::App& app);
 Command add_launch_command(CLI::App& app);
 Command add_topic_command(CLI::App& app);
 Command add_bag_command(CLI::App& app);
+Command add_bridge_command(CLI::App& app);
 Command add_outage_command(CLI::App& app);
 Command add_optimize_command(CLI::App& app);
 Command add_fault_command(CLI::App& app);

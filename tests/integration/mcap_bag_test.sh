@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# MCAP bags checked by readers nobody here wrote (issue 16): `corvus bag record --storage mcap`
+# Bags checked by readers nobody here wrote (issue 16): `corvus bag record --storage mcap`
 # records a lockstep earth_imaging mission (uncompressed, then zstd chunks); @mcap/core (npm) reads
 # every record of each file, checks every CRC and the summary's statistics and indexes, and
 # @foxglove/ros2idl-parser with @foxglove/rosmsg2-serialization decode every message from the
@@ -95,6 +95,21 @@ PY
 check_with_npm "$dir/plain"
 check_with_npm "$dir/packed"
 grep -q '"zstd"' "$dir/check.out" || fail "the zstd bag has no zstd chunk"
+
+# The sqlite3 storage through Foxglove's rosbag2 reader (tests/npm/rosbag2_check.mjs: the
+# bag's topics, QoS and messages read by @foxglove/rosbag2 over sql.js, each message decoded
+# from the ros2idl text of the bag's message_definitions table).
+"$corvus" launch "$src/launch_configs/earth_imaging.yaml" --record "$dir/sqlite" \
+  > "$dir/sqlite.launch.log" 2>&1 || { cat "$dir/sqlite.launch.log"; fail "the sqlite3 mission"; }
+args=()
+for t in "${topics[@]}"; do
+  csv="$dir/sqlite_${t//\//_}.csv"
+  "$corvus" bag export "$dir/sqlite" --topic "$t" -o "$csv" > /dev/null
+  args+=(--csv "$t" "$csv")
+done
+"$node" "$src/tests/npm/rosbag2_check.mjs" "$dir/sqlite" "${args[@]}" > "$dir/rosbag2.out" 2>&1 ||
+  { cat "$dir/rosbag2.out"; fail "Foxglove's rosbag2 reader refused the sqlite3 bag"; }
+grep "rows x" "$dir/rosbag2.out"
 
 # bag play from MCAP into a sqlite3 recorder: the same fields on every topic.
 "$corvus" bag record -a --subscribe-now -o "$dir/replayed" -s sqlite3 > "$dir/replayed.log" 2>&1 &
