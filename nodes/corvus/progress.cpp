@@ -1,5 +1,7 @@
 #include "nodes/corvus/progress.hpp"
 
+#include "policy/ppo/trainer.hpp"
+
 #include <sys/ioctl.h>
 #include <unistd.h>
 
@@ -30,11 +32,7 @@ int terminal_columns(std::FILE* stream) {
 }
 
 std::string eta_text(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0.0) return "-";
-  const long long s = std::llround(seconds);
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%lld:%02lld:%02lld", s / 3600, (s / 60) % 60, s % 60);
-  return buffer;
+  return policy::duration_text(seconds);
 }
 
 ProgressBar::ProgressBar(std::string label, long long total, std::string unit, std::FILE* out,

@@ -117,6 +117,26 @@ std::array<std::uint32_t, 256> make_crc_table() {
   return t;
 }
 
+// The bodies of the Schema and Channel records (written in the data section, again in the
+// summary).
+std::vector<std::byte> schema_body(const Schema& s) {
+  std::vector<std::byte> b;
+  put<std::uint16_t>(b, s.id);
+  put_string(b, s.name);
+  put_string(b, s.encoding);
+  put_string(b, s.data);  // uint32 length-prefixed bytes
+  return b;
+}
+std::vector<std::byte> channel_body(const Channel& c) {
+  std::vector<std::byte> b;
+  put<std::uint16_t>(b, c.id);
+  put<std::uint16_t>(b, c.schema_id);
+  put_string(b, c.topic);
+  put_string(b, c.message_encoding);
+  put_string_map(b, c.metadata);
+  return b;
+}
+
 }  // namespace
 
 std::uint32_t crc32(std::span<const std::byte> bytes, std::uint32_t crc) {
@@ -171,12 +191,7 @@ void Writer::put_record(std::uint8_t opcode, const std::vector<std::byte>& body)
 std::uint16_t Writer::add_schema(const std::string& name, const std::string& encoding,
                                  const std::string& data) {
   Schema s{static_cast<std::uint16_t>(schemas_.size() + 1), name, encoding, data};
-  std::vector<std::byte> body;
-  put<std::uint16_t>(body, s.id);
-  put_string(body, s.name);
-  put_string(body, s.encoding);
-  put_string(body, s.data);  // uint32 length-prefixed bytes
-  put_record(kSchema, body);
+  put_record(kSchema, schema_body(s));
   schemas_.push_back(std::move(s));
   ++stats_.schema_count;
   return schemas_.back().id;
@@ -187,13 +202,7 @@ std::uint16_t Writer::add_channel(std::uint16_t schema_id, const std::string& to
                                   const std::map<std::string, std::string>& metadata) {
   Channel c{static_cast<std::uint16_t>(channels_.size() + 1), schema_id, topic, message_encoding,
             metadata};
-  std::vector<std::byte> body;
-  put<std::uint16_t>(body, c.id);
-  put<std::uint16_t>(body, c.schema_id);
-  put_string(body, c.topic);
-  put_string(body, c.message_encoding);
-  put_string_map(body, c.metadata);
-  put_record(kChannel, body);
+  put_record(kChannel, channel_body(c));
   channels_.push_back(std::move(c));
   ++stats_.channel_count;
   return channels_.back().id;
@@ -320,25 +329,10 @@ void Writer::close() {
     groups.push_back({opcode, start, offset_ - start});
   };
   std::vector<std::vector<std::byte>> bodies;
-  for (const Schema& s : schemas_) {
-    std::vector<std::byte> b;
-    put<std::uint16_t>(b, s.id);
-    put_string(b, s.name);
-    put_string(b, s.encoding);
-    put_string(b, s.data);
-    bodies.push_back(std::move(b));
-  }
+  for (const Schema& s : schemas_) bodies.push_back(schema_body(s));
   group(kSchema, bodies);
   bodies.clear();
-  for (const Channel& c : channels_) {
-    std::vector<std::byte> b;
-    put<std::uint16_t>(b, c.id);
-    put<std::uint16_t>(b, c.schema_id);
-    put_string(b, c.topic);
-    put_string(b, c.message_encoding);
-    put_string_map(b, c.metadata);
-    bodies.push_back(std::move(b));
-  }
+  for (const Channel& c : channels_) bodies.push_back(channel_body(c));
   group(kChannel, bodies);
   group(kChunkIndex, chunk_indexes_);
   {

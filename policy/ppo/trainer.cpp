@@ -497,14 +497,6 @@ std::span<double> as_span(Eigen::VectorXd& v) {
   return {v.data(), static_cast<std::size_t>(v.size())};
 }
 
-std::string duration_text(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0.0) return "-";
-  const long long s = std::llround(seconds);
-  char buffer[32];
-  std::snprintf(buffer, sizeof buffer, "%lld:%02lld:%02lld", s / 3600, (s / 60) % 60, s % 60);
-  return buffer;
-}
-
 }  // namespace
 
 PpoLossTerms chunked_ppo_loss_and_gradient(const ActorCritic& network,
@@ -518,6 +510,14 @@ PpoLossTerms chunked_ppo_loss_and_gradient(const ActorCritic& network,
   ChunkedLoss loss(network, static_cast<int>(batch.advantages.size()), chunk_size,
                    parallel::single_process());
   return loss.compute(params, batch, config, gradient, pool);
+}
+
+std::string duration_text(double seconds) {
+  if (!std::isfinite(seconds) || seconds < 0.0) return "-";
+  const long long s = std::llround(seconds);
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%lld:%02lld:%02lld", s / 3600, (s / 60) % 60, s % 60);
+  return buffer;
 }
 
 void check_ranks_share_envs(const TrainConfig& config, int ranks) {

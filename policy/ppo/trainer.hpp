@@ -85,6 +85,9 @@ struct TrainResult {
   double exchange_wait_seconds = 0.0;
 };
 
+/// A duration as h:mm:ss ("-" for a negative or non-finite one): the ETA of the progress lines.
+std::string duration_text(double seconds);
+
 /// Throws config::ConfigError naming the config's num_envs when `ranks` ranks cannot share its
 /// environments (every rank steps at least one).
 void check_ranks_share_envs(const TrainConfig& config, int ranks);
