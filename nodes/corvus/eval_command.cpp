@@ -296,14 +296,16 @@ Command add_eval_command(CLI::App& app) {
   return [opts, shield_option, mte_steps]() {
     RunWorld world;
     EvalRun run{world.communicator()};
-    try {
-      return run_eval(run, *opts, shield_option->count() > 0, mte_steps->count() > 0);
-    } catch (...) {
-      // A failure before every rank was set up is agreed on; one after is every rank's alike
-      // (the report) or has ended the run already (an episode's).
-      if (!run.set_up) parallel::agree_on_failure(run.comm, std::current_exception());
-      throw;
-    }
+    return world.run([&] {
+      try {
+        return run_eval(run, *opts, shield_option->count() > 0, mte_steps->count() > 0);
+      } catch (...) {
+        // A failure before every rank was set up is agreed on; one after is every rank's alike
+        // (the report) or has ended the run already (an episode's).
+        if (!run.set_up) parallel::agree_on_failure(run.comm, std::current_exception());
+        throw;
+      }
+    });
   };
 }
 

@@ -3,9 +3,13 @@
 // CMake's FindMPI finds one), else this process alone. Single-process runs never initialise MPI.
 #pragma once
 
+#include <cstdio>
+#include <exception>
 #include <memory>
 
+#include "nodes/corvus/app.hpp"
 #include "policy/parallel/communicator.hpp"
+#include "sim/config/yaml_config.hpp"
 
 namespace corvus::cli {
 
@@ -24,6 +28,23 @@ class RunWorld {
 
   parallel::Communicator& communicator() { return *communicator_; }
   bool writer() const { return communicator_->rank() == 0; }
+
+  /// Runs a command's body and returns its exit code. A refusal or failure it throws is printed
+  /// here, by rank 0 alone, as main prints them (exit 2 for a config error, 1 otherwise), while
+  /// the world is still up: printed after MPI_Finalize, rank 0's line could be lost, because
+  /// mpirun ends the job once another rank has exited non-zero.
+  template <class Body>
+  int run(Body&& body) {
+    try {
+      return body();
+    } catch (const config::ConfigError& e) {
+      if (writer()) std::fputs(refusal_line(e.what()).c_str(), stderr);
+      return 2;
+    } catch (const std::exception& e) {
+      if (writer()) std::fputs(refusal_line(e.what()).c_str(), stderr);
+      return 1;
+    }
+  }
 
  private:
   std::unique_ptr<parallel::Communicator> owned_;

@@ -130,117 +130,123 @@ Command add_train_command(CLI::App& app) {
 
   return [opts, cmd]() {
     RunWorld world;
-    parallel::Communicator& comm = world.communicator();
-    policy::TrainConfig config;
-    std::string checkpoint;
-    policy::TrainerOptions options;
-    parallel::agreed_phase(comm, [&] {
-      config = policy::load_train_config(opts->config, policy::training_scenarios());
-      policy::check_ranks_share_envs(config, comm.size());
-      if (config.scenario != opts->scenario) {
-        throw config::ConfigError("--scenario " + opts->scenario + ": " + opts->config +
-                                  " is a config for scenario " + config::quote(config.scenario));
-      }
-      // The overrides are checked here, before anything is printed or written: the config's own
-      // first, so that an error in them names the config file and key.
-      try {
-        policy::make_training_env(config.scenario, config.scenario_overrides, config.shield);
-      } catch (const config::ConfigError& e) {
-        const std::string what = e.what();
-        const std::string set = "--set ";
-        throw config::ConfigError(opts->config + ": scenario_overrides: " +
-                                  (what.rfind(set, 0) == 0 ? what.substr(set.size()) : what));
-      }
-      // --set overrides follow the config's (the later assignment wins) and are recorded with them.
-      config.scenario_overrides.insert(config.scenario_overrides.end(), opts->overrides.begin(),
-                                       opts->overrides.end());
-      if (!opts->overrides.empty())
-        policy::make_training_env(config.scenario, config.scenario_overrides, config.shield);
-      check_writable_location("--out", opts->out);
-      checkpoint = opts->checkpoint.empty() ? opts->out + ".ckpt" : opts->checkpoint;
-      check_writable_location("--checkpoint", checkpoint);
-      if (!opts->log.empty()) check_writable_location("--log", opts->log);
+    return world.run([&]() -> int {
+      parallel::Communicator& comm = world.communicator();
+      policy::TrainConfig config;
+      std::string checkpoint;
+      policy::TrainerOptions options;
+      parallel::agreed_phase(comm, [&] {
+        config = policy::load_train_config(opts->config, policy::training_scenarios());
+        policy::check_ranks_share_envs(config, comm.size());
+        if (config.scenario != opts->scenario) {
+          throw config::ConfigError("--scenario " + opts->scenario + ": " + opts->config +
+                                    " is a config for scenario " + config::quote(config.scenario));
+        }
+        // The overrides are checked here, before anything is printed or written: the config's own
+        // first, so that an error in them names the config file and key.
+        try {
+          policy::make_training_env(config.scenario, config.scenario_overrides, config.shield);
+        } catch (const config::ConfigError& e) {
+          const std::string what = e.what();
+          const std::string set = "--set ";
+          throw config::ConfigError(opts->config + ": scenario_overrides: " +
+                                    (what.rfind(set, 0) == 0 ? what.substr(set.size()) : what));
+        }
+        // --set overrides follow the config's (the later assignment wins) and are recorded with
+        // them.
+        config.scenario_overrides.insert(config.scenario_overrides.end(), opts->overrides.begin(),
+                                         opts->overrides.end());
+        if (!opts->overrides.empty())
+          policy::make_training_env(config.scenario, config.scenario_overrides, config.shield);
+        check_writable_location("--out", opts->out);
+        checkpoint = opts->checkpoint.empty() ? opts->out + ".ckpt" : opts->checkpoint;
+        check_writable_location("--checkpoint", checkpoint);
+        if (!opts->log.empty()) check_writable_location("--log", opts->log);
 
-      options.seed = opts->seed;
-      if (!opts->resume.empty() && cmd->count("--seed") == 0)
-        options.seed = policy::load_policy_file(opts->resume).seed;
-    });
-    options.threads = opts->threads;
-    options.out_path = opts->out;
-    options.checkpoint_path = checkpoint;
-    options.resume_path = opts->resume;
-    options.log_path = opts->log;
-    options.code_version = build_code_version();
-    options.stop = &interrupt_requested;
-    options.communicator = &comm;
-    // Progress on rank 0 (the top of this file): the bar on a terminal, else the plain lines.
-    std::optional<ProgressBar> bar;
-    const bool terminal = is_terminal(stdout) && !parallel::launched_by_mpi();
-    if (!world.writer() || opts->progress == "never" || terminal) options.progress = nullptr;
-    if (world.writer() && opts->progress != "never" && terminal) {
-      // The mean return shown is the latest update's in which episodes ended.
-      options.on_update = [&bar,
-                           mean_return = std::nan("")](const policy::TrainProgress& p) mutable {
-        const ProgressBar::Clock::time_point now = ProgressBar::Clock::now();
-        if (!bar) {  // started with the run: a resumed run's earlier updates are not in the rate
-          bar.emplace("train", p.updates_total, "updates", stdout, true,
-                      now - std::chrono::duration_cast<ProgressBar::Clock::duration>(
-                                std::chrono::duration<double>(p.elapsed_seconds)),
-                      p.first_update);
-          bar->set_columns(terminal_columns(stdout));
-        }
-        if (!std::isnan(p.mean_return)) mean_return = p.mean_return;
-        char extra[96];
-        if (std::isnan(mean_return)) {
-          std::snprintf(extra, sizeof extra, "%.0f steps/s, mean return -", p.steps_per_s);
-        } else {
-          std::snprintf(extra, sizeof extra, "%.0f steps/s, mean return %.2f", p.steps_per_s,
-                        mean_return);
-        }
-        bar->update(p.updates_done, extra, now);
+        options.seed = opts->seed;
+        if (!opts->resume.empty() && cmd->count("--seed") == 0)
+          options.seed = policy::load_policy_file(opts->resume).seed;
+      });
+      options.threads = opts->threads;
+      options.out_path = opts->out;
+      options.checkpoint_path = checkpoint;
+      options.resume_path = opts->resume;
+      options.log_path = opts->log;
+      options.code_version = build_code_version();
+      options.stop = &interrupt_requested;
+      options.communicator = &comm;
+      // Progress on rank 0 (the top of this file): the bar on a terminal, else the plain lines.
+      std::optional<ProgressBar> bar;
+      const bool terminal = is_terminal(stdout) && !parallel::launched_by_mpi();
+      if (!world.writer() || opts->progress == "never" || terminal) options.progress = nullptr;
+      if (world.writer() && opts->progress != "never" && terminal) {
+        // The mean return shown is the latest update's in which episodes ended.
+        options.on_update = [&bar,
+                             mean_return = std::nan("")](const policy::TrainProgress& p) mutable {
+          const ProgressBar::Clock::time_point now = ProgressBar::Clock::now();
+          if (!bar) {  // started with the run: a resumed run's earlier updates are not in the rate
+            bar.emplace("train", p.updates_total, "updates", stdout, true,
+                        now - std::chrono::duration_cast<ProgressBar::Clock::duration>(
+                                  std::chrono::duration<double>(p.elapsed_seconds)),
+                        p.first_update);
+            bar->set_columns(terminal_columns(stdout));
+          }
+          if (!std::isnan(p.mean_return)) mean_return = p.mean_return;
+          char extra[96];
+          if (std::isnan(mean_return)) {
+            std::snprintf(extra, sizeof extra, "%.0f steps/s, mean return -", p.steps_per_s);
+          } else {
+            std::snprintf(extra, sizeof extra, "%.0f steps/s, mean return %.2f", p.steps_per_s,
+                          mean_return);
+          }
+          bar->update(p.updates_done, extra, now);
+        };
+      }
+      const policy::TrainingEnvFactory factory = [&config](int) {
+        return policy::make_training_env(config.scenario, config.scenario_overrides, config.shield);
       };
-    }
-    const policy::TrainingEnvFactory factory = [&config](int) {
-      return policy::make_training_env(config.scenario, config.scenario_overrides, config.shield);
-    };
 
-    const std::string ranks =
-        comm.size() == 1 ? std::string() : " on each of " + std::to_string(comm.size()) + " ranks";
-    if (world.writer()) {
+      const std::string ranks = comm.size() == 1
+                                    ? std::string()
+                                    : " on each of " + std::to_string(comm.size()) + " ranks";
+      if (world.writer()) {
+        std::printf(
+            "corvus train: %s, %lld steps (%lld updates of %d envs x %d steps), seed %llu, "
+            "%d thread%s%s%s\n",
+            config.scenario.c_str(), config.num_updates() * config.batch_size(),
+            config.num_updates(), config.num_envs, config.rollout_steps,
+            static_cast<unsigned long long>(options.seed), options.threads,
+            options.threads == 1 ? "" : "s", ranks.c_str(),
+            opts->resume.empty() ? "" : (", resuming " + opts->resume).c_str());
+        std::fflush(stdout);
+      }
+      const SigintGuard sigint;
+      const policy::TrainResult result = policy::train_ppo(config, factory, options);
+      if (bar) bar->finish();
+      if (!world.writer()) return result.interrupted ? 130 : 0;
+      // This run's figures (`corvus bench train` reads this line): rank 0's wall time in the
+      // exchanges between ranks, and in the waits for the slowest rank before them.
+      const long long run_updates = std::max<long long>(1, result.run_updates);
       std::printf(
-          "corvus train: %s, %lld steps (%lld updates of %d envs x %d steps), seed %llu, "
-          "%d thread%s%s%s\n",
-          config.scenario.c_str(), config.num_updates() * config.batch_size(), config.num_updates(),
-          config.num_envs, config.rollout_steps, static_cast<unsigned long long>(options.seed),
-          options.threads, options.threads == 1 ? "" : "s", ranks.c_str(),
-          opts->resume.empty() ? "" : (", resuming " + opts->resume).c_str());
-      std::fflush(stdout);
-    }
-    const SigintGuard sigint;
-    const policy::TrainResult result = policy::train_ppo(config, factory, options);
-    if (bar) bar->finish();
-    if (!world.writer()) return result.interrupted ? 130 : 0;
-    // This run's figures (`corvus bench train` reads this line): rank 0's wall time in the
-    // exchanges between ranks, and in the waits for the slowest rank before them.
-    const long long run_updates = std::max<long long>(1, result.run_updates);
-    std::printf(
-        "trained %lld steps in %.3f s: %.0f steps/s, %.1f%% in rollouts, %.3f ms an update in "
-        "exchanges between ranks and %.3f ms waiting for them\n",
-        run_updates * config.batch_size(), result.run_seconds,
-        static_cast<double>(run_updates * config.batch_size()) / std::max(result.run_seconds, 1e-9),
-        100.0 * result.rollout_seconds / std::max(result.run_seconds, 1e-9),
-        1e3 * result.exchange_seconds / static_cast<double>(run_updates),
-        1e3 * result.exchange_wait_seconds / static_cast<double>(run_updates));
-    if (result.interrupted) {
-      std::printf(
-          "interrupted after update %lld (%lld steps): wrote checkpoint %s; continue with "
-          "--resume %s\n",
-          result.updates, result.steps, checkpoint.c_str(), checkpoint.c_str());
-      return 130;
-    }
-    std::printf("wrote %s (%lld steps) and checkpoint %s\n", opts->out.c_str(), result.steps,
-                checkpoint.c_str());
-    return 0;
+          "trained %lld steps in %.3f s: %.0f steps/s, %.1f%% in rollouts, %.3f ms an update in "
+          "exchanges between ranks and %.3f ms waiting for them\n",
+          run_updates * config.batch_size(), result.run_seconds,
+          static_cast<double>(run_updates * config.batch_size()) /
+              std::max(result.run_seconds, 1e-9),
+          100.0 * result.rollout_seconds / std::max(result.run_seconds, 1e-9),
+          1e3 * result.exchange_seconds / static_cast<double>(run_updates),
+          1e3 * result.exchange_wait_seconds / static_cast<double>(run_updates));
+      if (result.interrupted) {
+        std::printf(
+            "interrupted after update %lld (%lld steps): wrote checkpoint %s; continue with "
+            "--resume %s\n",
+            result.updates, result.steps, checkpoint.c_str(), checkpoint.c_str());
+        return 130;
+      }
+      std::printf("wrote %s (%lld steps) and checkpoint %s\n", opts->out.c_str(), result.steps,
+                  checkpoint.c_str());
+      return 0;
+    });
   };
 }
 
