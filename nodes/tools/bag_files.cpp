@@ -235,11 +235,7 @@ void for_each_mcap_message(const std::string& path, const std::string& topic, st
 class McapFileWriter final : public FileWriter {
  public:
   McapFileWriter(const std::string& path, BagCompression compression)
-      : writer_(path,
-                mcap::WriterOptions{"ros2", "corvus",
-                                    compression == BagCompression::zstd ? mcap::Compression::zstd
-                                                                        : mcap::Compression::none,
-                                    768 * 1024}) {}
+      : writer_(path, options_for(compression)) {}
   // A topic's schema and channel are written with its first message, or at close for a topic
   // that had none, so its QoS can still be learnt until then (set_offered_qos).
   std::int64_t add_topic(const BagTopic& t) override {
@@ -279,6 +275,12 @@ class McapFileWriter final : public FileWriter {
     topic.channel = writer_.add_channel(schema->second, t.name, t.serialization_format,
                                         {{"offered_qos_profiles", t.offered_qos_profiles}});
     return topic.channel;
+  }
+  static mcap::WriterOptions options_for(BagCompression compression) {
+    mcap::WriterOptions o;  // ros2 profile, the default chunk size
+    o.compression =
+        compression == BagCompression::zstd ? mcap::Compression::zstd : mcap::Compression::none;
+    return o;
   }
   mcap::Writer writer_;
   std::map<std::string, std::uint16_t> schemas_;

@@ -137,6 +137,11 @@ BagSummary record_bag(const RecordOptions& options, const StopFn& stop) {
       file->set_offered_qos(topic_id, offered_qos_profiles_yaml(writers));
       qos_unknown.erase(it);
     };
+    const auto learn_all_qos = [&] {
+      std::vector<std::int64_t> unknown;  // learn_qos erases from the map
+      for (const auto& [id, type] : qos_unknown) unknown.push_back(id);
+      for (const std::int64_t id : unknown) learn_qos(id);
+    };
 
     const auto subscribe_ready_topics = [&] {
       for (auto it = waiting.begin(); it != waiting.end();) {
@@ -188,17 +193,13 @@ BagSummary record_bag(const RecordOptions& options, const StopFn& stop) {
         last_discovery_check = now;
         // A topic is subscribed once a writer is known, with a QoS that matches its writers.
         subscribe_ready_topics();
-        std::vector<std::int64_t> unknown;
-        for (const auto& [id, type] : qos_unknown) unknown.push_back(id);
-        for (const std::int64_t id : unknown) learn_qos(id);
+        learn_all_qos();
       }
       store(queue.take_all(kPoll));
     }
     readers.clear();  // no more samples
     store(queue.take_all(std::chrono::nanoseconds(0)));
-    std::vector<std::int64_t> unknown;
-    for (const auto& [id, type] : qos_unknown) unknown.push_back(id);
-    for (const std::int64_t id : unknown) learn_qos(id);
+    learn_all_qos();
   }
   file->close();  // a single self-contained file from now on
   file.reset();

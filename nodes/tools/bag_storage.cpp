@@ -47,7 +47,6 @@ using detail::local_time_text;
 // ---- reading ------------------------------------------------------------------------------------
 
 struct MetadataFile {
-  BagStorage storage = BagStorage::sqlite3;
   std::vector<std::string> files;
   std::uint64_t message_count = 0;
   std::map<std::string, std::uint64_t> topic_counts;
@@ -58,12 +57,10 @@ MetadataFile parse_metadata(const fs::path& path) {
   const YAML::Node info = root["rosbag2_bagfile_information"];
   if (!info || !info.IsMap()) throw std::runtime_error("no rosbag2_bagfile_information");
   MetadataFile m;
+  // The files' extensions give the storage (read_bag); the identifier must be one of ours.
   const std::string storage = info["storage_identifier"].as<std::string>();
-  if (storage == "mcap") {
-    m.storage = BagStorage::mcap;
-  } else if (storage != "sqlite3") {
+  if (storage != "mcap" && storage != "sqlite3")
     throw std::runtime_error("storage_identifier is neither sqlite3 nor mcap");
-  }
   for (const YAML::Node& f : info["relative_file_paths"]) m.files.push_back(f.as<std::string>());
   m.message_count = info["message_count"].as<std::uint64_t>();
   for (const YAML::Node& t : info["topics_with_message_count"]) {

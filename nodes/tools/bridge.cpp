@@ -52,6 +52,7 @@ class Bridge {
       for (std::size_t i = 0; i < types_.size(); ++i)
         if (types_[i] == &t) publishable_.insert(i);
     }
+    advertise_ = advertise_text();
   }
 
   void run(const StopFn& stop) {
@@ -94,6 +95,11 @@ class Bridge {
                       {"supportedEncodings", Json::array({"cdr"})},
                       {"metadata", Json::object()},
                       {"sessionId", std::to_string(session_)}});
+    server_.send_text(h, advertise_);
+  }
+
+  // The Advertise message every client gets: every topic, with its ros2idl schema.
+  std::string advertise_text() const {
     Json channels = Json::array();
     for (std::size_t i = 0; i < types_.size(); ++i) {
       const std::string type = ros_type_name(types_[i]->topic->type_name);
@@ -104,7 +110,7 @@ class Bridge {
                           {"schema", ros2idl_schema(type)},
                           {"schemaEncoding", "ros2idl"}});
     }
-    send_text(h, Json{{"op", "advertise"}, {"channels", channels}});
+    return Json{{"op", "advertise"}, {"channels", channels}}.dump();
   }
 
   void forward(std::size_t channel, const RawSample& s) {
@@ -237,6 +243,7 @@ class Bridge {
   WsServer server_;
   std::vector<const MessageType*> types_;
   std::set<std::size_t> publishable_;
+  std::string advertise_;  // built once: the schemas do not change while it runs
   std::map<Handle, Client> clients_;
   std::vector<std::unique_ptr<RawReader>> readers_;
   std::map<std::size_t, std::unique_ptr<RawWriter>> writers_;

@@ -55,13 +55,7 @@ wait "$client" || { cat "$dir/live.out"; fail "the live messages differ from the
 cat "$dir/live.out"
 
 # 2. An outage from the client, through the bridge, to a small_body ground.
-"$corvus" bridge --port 0 --publish /ground/outage > "$dir/bridge2.log" 2>&1 &
-pids+=("$!")
-for _ in $(seq 1 100); do
-  url="$(grep -Eo 'ws://127\.0\.0\.1:[0-9]+' "$dir/bridge2.log" || true)"
-  [ -n "$url" ] && break
-  sleep 0.1
-done
+start_bridge "$dir/bridge2.log" --publish /ground/outage
 "$(dirname "$corvus")/corvus-ground" --name ground --param scenario=small_body > "$dir/ground.log" 2>&1 &
 pids+=("$!")
 sleep 2

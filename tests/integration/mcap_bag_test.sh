@@ -150,3 +150,14 @@ set -e
 grep -q "damaged_0.mcap: record at byte [0-9]* (opcode 6): the chunk's CRC does not match" \
   "$dir/damaged.out" || fail "damaged: $(cat "$dir/damaged.out")"
 echo "a flipped byte: $(cat "$dir/damaged.out")"
+
+# A file cut short (what a killed recorder leaves: no summary, no footer) is read up to its last
+# complete record: fewer messages, no error.
+mkdir "$dir/cut"
+size="$(stat -c %s "$dir/plain/plain_0.mcap")"
+head -c $((size * 6 / 10)) "$dir/plain/plain_0.mcap" > "$dir/cut/cut_0.mcap"
+"$corvus" bag info "$dir/cut" > "$dir/cut.out" 2>&1 || fail "a cut file: $(cat "$dir/cut.out")"
+whole="$(grep -Eo '^Messages: +[0-9]+' "$dir/info.txt" | grep -Eo '[0-9]+')"
+part="$(grep -Eo '^Messages: +[0-9]+' "$dir/cut.out" | grep -Eo '[0-9]+')"
+[ "$part" -gt 0 ] && [ "$part" -lt "$whole" ] || fail "a cut file: $part of $whole messages"
+echo "a file cut at 60 %: $part of $whole messages read"
