@@ -281,6 +281,16 @@ add_test(NAME cli.numeric_options
 add_test(NAME cli.plot_low_thrust
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_low_thrust_test.sh ${CORVUS_EXE}
                  ${CMAKE_SOURCE_DIR})
+# The seed papers' figures from recorded missions (issue 16): scripts/plot_earth_imaging (000
+# Figs. 5-7) and scripts/plot_small_body (001 Figs. 11, 13-16), their numbers against eval.
+add_test(NAME cli.plot_earth_imaging
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_earth_imaging_test.sh ${CORVUS_EXE}
+                 ${CMAKE_SOURCE_DIR} 212)
+add_test(NAME cli.plot_small_body
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli/plot_small_body_test.sh ${CORVUS_EXE}
+                 ${CMAKE_SOURCE_DIR} 213)
+set_tests_properties(cli.plot_earth_imaging cli.plot_small_body PROPERTIES LABELS integration
+                     TIMEOUT 300 FIXTURES_REQUIRED dds_shm)
 
 # corvus train / eval on 1, 2 and 3 MPI ranks (issue 19): the same bytes as one process, resume
 # across rank counts, agreed refusals, a killed rank (tests/mpi/ranks_test.sh). Shared memory and

@@ -1,5 +1,5 @@
-// corvus bag: record topics into a rosbag2-layout sqlite3 bag, describe it, play it back, export a
-// topic as CSV (nodes/tools/bag.hpp).
+// corvus bag: record topics into a bag (MCAP, or rosbag2's sqlite3 layout), describe it, play it
+// back, export a topic as CSV (nodes/tools/bag.hpp).
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -24,7 +24,7 @@ struct BagOptions {
   std::vector<std::string> topics;
   bool all = false;
   bool subscribe_now = false;
-  std::string storage = "sqlite3";
+  std::string storage = "mcap";
   std::string compression = "none";
   std::string bag;
   double rate = 1.0;
@@ -71,8 +71,8 @@ Command add_bag_command(CLI::App& app) {
   record->add_option("topics", opts->topics, "Topics to record, e.g. /sim/clock /fsw/config");
   record
       ->add_option("-s,--storage", opts->storage,
-                   "sqlite3 (rosbag2's database) or mcap (chunked, indexed, with each type's "
-                   "ros2idl definition)")
+                   "mcap (chunked, indexed, with each type's ros2idl definition) or sqlite3 "
+                   "(rosbag2's database)")
       ->check(CLI::IsMember({"sqlite3", "mcap"}))
       ->capture_default_str();
   record->add_option("--compression", opts->compression, "MCAP chunk compression: none or zstd")

@@ -4,8 +4,8 @@
 //   corvus bridge [--port 8765] [--address 127.0.0.1] [--publish /ground/outage ...]
 //                 [--domain-id D]
 //
-// A launch file starts it like any other program (a node of kind `process` whose argv is this
-// command line).
+// A launch file starts it as a node of kind `bridge` (nodes/launch/node_schema.cpp), whose
+// parameters are these options.
 #include <iostream>
 #include <memory>
 #include <optional>

@@ -28,7 +28,7 @@ struct LaunchCliOptions {
   std::vector<std::string> sets;
   std::string summary;
   std::string record;
-  std::string record_storage = "sqlite3";
+  std::string record_storage = "mcap";
   double pace = 0.0;
   double sigint_grace = 0.0;
   double sigterm_grace = 0.0;
@@ -73,7 +73,7 @@ Command add_launch_command(CLI::App& app) {
                   "launch report goes beside it)");
   cmd->add_option("--record", opts->record, "Record every topic with `corvus bag record` to DIR");
   cmd->add_option("--record-storage", opts->record_storage,
-                  "The storage of --record's bag: sqlite3 or mcap (`bag record -s`)")
+                  "The storage of --record's bag: mcap or sqlite3 (`bag record -s`)")
       ->check(CLI::IsMember({"sqlite3", "mcap"}))
       ->capture_default_str();
   opts->pace_option =

@@ -332,7 +332,8 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
   // publishes no heartbeat); a launch file may name fewer, of this launch's nodes.
   std::vector<std::string> heartbeat_nodes;
   for (const NodeEntry& e : entries) {
-    if (e.kind->name != "sim" && e.kind->name != "process") heartbeat_nodes.push_back(e.name);
+    if (e.kind->name != "sim" && e.kind->name != "process" && e.kind->corvus_verb.empty())
+      heartbeat_nodes.push_back(e.name);
   }
   for (NodeEntry& e : entries) {
     const Section& node = e.section;
@@ -355,8 +356,9 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
       spec.respawn_max_retries = static_cast<int>(node.integer("respawn_max_retries", -1, 1000000));
     if (node.has("start_delay")) spec.start_delay_s = node.number("start_delay", 0.0, 86400.0);
     if (node.has("on_hang")) {
-      if (e.kind->name == "process")
-        node.fail("on_hang", "a process node publishes no heartbeat to watch");
+      if (e.kind->name == "process" || !e.kind->corvus_verb.empty())
+        node.fail("on_hang",
+                  "a " + std::string(e.kind->name) + " node publishes no heartbeat to watch");
       spec.restart_on_hang = node.choice("on_hang", {"warn", "restart"}) == "restart";
     }
 
@@ -424,7 +426,18 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
   for (Checked& c : checked) {
     const NodeKind& kind = *c.entry->kind;
     NodeSpec& spec = c.spec;
-    if (kind.executable.empty()) {
+    if (!kind.corvus_verb.empty()) {
+      // A tool as a node: `corvus VERB --key value ...`, on the launch's domain and profile (the
+      // environment below).
+      if (options.corvus_executable.empty())
+        c.entry->section.fail("node", "the corvus executable is unknown");
+      spec.argv = {options.corvus_executable, std::string(kind.corvus_verb)};
+      for (const std::string& p : c.values.to_param_arguments()) {  // key=value: --key value
+        const std::size_t eq = p.find('=');
+        spec.argv.push_back("--" + p.substr(0, eq));
+        spec.argv.push_back(p.substr(eq + 1));
+      }
+    } else if (kind.executable.empty()) {
       spec.argv = c.values.strings("command");
       spec.argv.front() = resolve_program(spec.argv.front(), base, options, c.params);
     } else {

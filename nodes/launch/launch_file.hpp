@@ -88,8 +88,8 @@ struct LaunchOptions {
   std::vector<std::string> sets;  ///< --set key.path=value
   std::string summary_path;       ///< --summary (relative: to the working directory)
   std::string record_dir;         ///< --record: adds node `record`, `corvus bag record -a -o DIR`
-  std::string record_storage = "sqlite3";  ///< --record-storage: its `bag record -s`
-  std::optional<double> pace;     ///< --pace R: every sim node runs paced at rate R
+  std::string record_storage = "mcap";    ///< --record-storage: its `bag record -s`
+  std::optional<double> pace;             ///< --pace R: every sim node runs paced at rate R
   std::optional<double> sigint_grace_s;   ///< overrides the file's shutdown.sigint_grace_s
   std::optional<double> sigterm_grace_s;  ///< overrides the file's shutdown.sigterm_grace_s
   /// Directories searched, in order, for the node executables corvus-<kind>.

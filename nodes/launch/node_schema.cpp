@@ -10,6 +10,7 @@
 #include <stdexcept>
 #include <system_error>
 
+#include "nodes/dds/topics.hpp"
 #include "sim/small_body/dsn.hpp"
 
 namespace corvus::launch {
@@ -167,6 +168,22 @@ std::vector<NodeKind> build_table() {
                                            .max = 10'000,
                                            .min = 1,
                                            .help = "low_thrust: its length in segments (1)"}}});
+  kinds.push_back(NodeKind{
+      .name = "bridge",
+      .corvus_verb = "bridge",
+      .help = "the Foxglove WebSocket bridge (`corvus bridge`): every topic, live",
+      .parameters = {{.name = "port",
+                      .type = T::kUnsigned,
+                      .default_value = "8765",
+                      .max = 65535,
+                      .help = "TCP port (0: any free port, printed when it listens)"},
+                     {.name = "address",
+                      .type = T::kString,
+                      .default_value = "127.0.0.1",
+                      .help = "address to bind (loopback only by default)"},
+                     {.name = "publish",
+                      .type = T::kTopicNames,
+                      .help = "topics Foxglove clients may publish to, e.g. [/ground/outage]"}}});
   kinds.push_back(
       NodeKind{.name = "process",
                .executable = "",
@@ -223,8 +240,7 @@ ParameterSet::Value read_value(const Section& s, const ParamSpec& p,
       const std::uint64_t hi = p.max > 0.0 ? static_cast<std::uint64_t>(p.max) : UINT64_MAX;
       std::uint64_t v = 0;
       const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-      if (text.empty() || ec != std::errc{} || end != text.data() + text.size() || v < lo ||
-          v > hi)
+      if (text.empty() || ec != std::errc{} || end != text.data() + text.size() || v < lo || v > hi)
         s.fail(key, "expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
                         "], got " + config::quote(text));
       return v;
@@ -296,6 +312,15 @@ ParameterSet::Value read_value(const Section& s, const ParamSpec& p,
       for (const std::string& name : split_node_names(v)) {
         if (name.empty())
           s.fail(key, "expected node names separated by commas, got " + config::quote(v));
+      }
+      return v;
+    }
+    case ParamType::kTopicNames: {
+      std::vector<std::string> v = s.strings(key);
+      for (std::size_t i = 0; i < v.size(); ++i) {
+        if (dds::find_topic(v[i]) == nullptr)
+          s.fail(key, "element " + std::to_string(i) + ": " + config::quote(v[i]) +
+                          " is not a corvus topic");
       }
       return v;
     }

@@ -36,6 +36,7 @@ enum class ParamType {
   kOutages,      ///< list of {station, start_s in [0, 1e9], duration_s in (0, 1e9]}
   kCommand,      ///< non-empty list of strings (a `process` node's command line)
   kNodeNames,    ///< "name,name,...": node names separated by commas, none empty
+  kTopicNames,   ///< list of corvus topic names (/ground/outage), each in nodes/dds/topics.hpp
 };
 
 struct ParamSpec {
@@ -61,6 +62,9 @@ struct ParamSpec {
 struct NodeKind {
   std::string_view name{};
   std::string_view executable{};  ///< "corvus-sim"; empty for `process` (runs its `command`)
+  /// A corvus tool run as a node (`bridge`: `corvus bridge --port P ...`, the parameters as its
+  /// options): no --name/--param command line, no heartbeat; empty for the node executables.
+  std::string_view corvus_verb{};
   std::string_view help{};
   std::vector<ParamSpec> parameters{};
 
@@ -69,11 +73,11 @@ struct NodeKind {
   std::string parameter_names() const;
 };
 
-/// sim, nav, policy, shield, executive, ground, process.
+/// sim, nav, policy, shield, executive, ground, bridge, process.
 const std::vector<NodeKind>& node_kinds();
 /// nullptr for an unknown kind.
 const NodeKind* find_node_kind(std::string_view name);
-/// "sim, nav, policy, shield, executive, ground, process".
+/// "sim, nav, policy, shield, executive, ground, bridge, process".
 std::string node_kind_names();
 
 /// Names the launcher accepts for nodes: a letter, then letters, digits, '_' or '-' (at most 64).
@@ -99,7 +103,7 @@ class ParameterSet {
   std::uint64_t unsigned_integer(std::string_view key) const;
   double number(std::string_view key) const;
   bool boolean(std::string_view key) const;
-  /// kAssignments, kCommand.
+  /// kAssignments, kCommand, kTopicNames.
   const std::vector<std::string>& strings(std::string_view key) const;
   const std::vector<Outage>& outages(std::string_view key) const;
 

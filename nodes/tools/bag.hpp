@@ -1,11 +1,13 @@
-// `corvus bag record | info | play | export`: recording and replaying topics in the layout of
-// rosbag2's sqlite3 storage, or as one MCAP file (`--storage mcap`: DIR/DIR_0.mcap with ros2idl
-// schemas, cdr channels and the offered QoS in channel metadata; nodes/tools/mcap.hpp), so a corvus
-// bag is a directory that ROS 2 users recognise:
+// `corvus bag record | info | play | export`: recording and replaying topics as one MCAP file (the
+// default, as rosbag2's since ROS 2 Iron: DIR/DIR_0.mcap with ros2idl schemas, cdr channels and the
+// offered QoS in channel metadata; nodes/tools/mcap.hpp) or in the layout of rosbag2's sqlite3
+// storage (`--storage sqlite3`), so a corvus bag is a directory that ROS 2 users recognise:
 //
-//   DIR/metadata.yaml   rosbag2_bagfile_information (version 5): storage_identifier sqlite3,
-//                       duration, starting_time, message_count, topics_with_message_count,
+//   DIR/metadata.yaml   rosbag2_bagfile_information (version 9): storage_identifier mcap or
+//                       sqlite3, duration, starting_time, message_count, topics_with_message_count,
 //                       relative_file_paths, files; written when recording ends
+//   DIR/DIR_0.mcap      MCAP: a Schema (ros2idl) and a Channel (cdr, offered_qos_profiles in its
+//                       metadata) per topic, Messages in chunks, the summary section and its index
 //   DIR/DIR_0.db3       SQLite: topics(id, name, type, serialization_format, offered_qos_profiles)
 //                       and messages(id, topic_id, timestamp, data); data is the CDR payload as
 //                       received (encapsulation header included), timestamp the reception time
@@ -33,14 +35,14 @@
 
 namespace corvus::tools {
 
-/// How a bag stores its messages: rosbag2's sqlite3 layout, or MCAP (rosbag2's default since ROS 2
-/// Iron; here chosen with --storage mcap).
+/// How a bag stores its messages: MCAP (the default, as rosbag2's since ROS 2 Iron), or rosbag2's
+/// sqlite3 layout (--storage sqlite3).
 enum class BagStorage : std::uint8_t { sqlite3, mcap };
 /// MCAP chunk compression.
 enum class BagCompression : std::uint8_t { none, zstd };
 
 struct RecordOptions {
-  BagStorage storage = BagStorage::sqlite3;
+  BagStorage storage = BagStorage::mcap;
   BagCompression compression = BagCompression::none;
   std::optional<int> domain_id;
   std::string output;               ///< -o DIR ("": corvus_bag_YYYY_MM_DD-HH_MM_SS here)

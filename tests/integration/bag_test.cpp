@@ -20,6 +20,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -35,6 +36,7 @@
 #include "nodes/dds/topics.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
 #include "nodes/tools/bag.hpp"
+#include "nodes/tools/bag_storage.hpp"
 #include "nodes/tools/raw_endpoint.hpp"
 #include "tests/support/process_helpers.hpp"
 
@@ -49,8 +51,8 @@ using ctest::TempDir;
 using namespace std::chrono_literals;
 using Clock = std::chrono::steady_clock;
 
-constexpr int kDomainRecord = 200;
-constexpr int kDomainPlay = 201;
+constexpr int kDomainRecord = 200;  // the sqlite3 round trip; MCAP's: 198
+constexpr int kDomainPlay = 201;    // MCAP's: 199
 constexpr int kDomainKilled = 202;
 
 cdds::ParticipantOptions options(const std::string& name, int domain) {
@@ -170,7 +172,42 @@ struct Received {
   Clock::time_point at;
 };
 
-TEST(BagRoundTrip, RecordInfoPlayReproducesPayloadsAndTiming) {
+// Every message of a topic in a bag's storage file, through corvus's own reader (the MCAP file;
+// integration.mcap_bag reads such files with npm's @mcap/core).
+std::vector<std::vector<std::uint8_t>> stored_payloads(const fs::path& file,
+                                                       const std::string& topic) {
+  std::vector<std::vector<std::uint8_t>> out;
+  ct::detail::for_each_stored_message(file.string(), topic,
+                                      std::numeric_limits<std::int64_t>::max(),
+                                      [&out](std::int64_t, const std::string&, std::int64_t,
+                                             const std::vector<std::uint8_t>& payload) {
+                                        out.push_back(payload);
+                                        return true;
+                                      });
+  return out;
+}
+
+struct RoundTripCase {
+  ct::BagStorage storage;
+  const char* identifier;  // metadata.yaml's storage_identifier
+  const char* file;        // the bag's one storage file
+  int record_domain;
+  int play_domain;
+};
+
+class BagRoundTrip : public ::testing::TestWithParam<RoundTripCase> {};
+
+INSTANTIATE_TEST_SUITE_P(
+    Storages, BagRoundTrip,
+    ::testing::Values(RoundTripCase{ct::BagStorage::sqlite3, "sqlite3", "mission_0.db3",
+                                    kDomainRecord, kDomainPlay},
+                      RoundTripCase{ct::BagStorage::mcap, "mcap", "mission_0.mcap", 198, 199}),
+    [](const ::testing::TestParamInfo<RoundTripCase>& info) {
+      return std::string(info.param.identifier);
+    });
+
+TEST_P(BagRoundTrip, RecordInfoPlayReproducesPayloadsAndTiming) {
+  const RoundTripCase& param = GetParam();
   TempDir tmp("corvus_bag_test_");
   const fs::path bag_dir = tmp.path / "mission";
   std::map<std::string, std::vector<std::vector<std::uint8_t>>> sent;  // topic -> payloads
@@ -178,13 +215,14 @@ TEST(BagRoundTrip, RecordInfoPlayReproducesPayloadsAndTiming) {
 
   // Record.
   {
-    cdds::Participant pub(options("sim", kDomainRecord));
+    cdds::Participant pub(options("sim", param.record_domain));
     cdds::Writer clock(pub, cdds::topics::sim_clock);
     cdds::Writer command(pub, cdds::topics::shield_command);
     cdds::Writer heartbeat(pub, cdds::topics::health_heartbeat);
 
     ct::RecordOptions ro;
-    ro.domain_id = kDomainRecord;
+    ro.domain_id = param.record_domain;
+    ro.storage = param.storage;
     ro.output = bag_dir.string();
     ro.topics = {"/sim/clock", "/shield/command", "/health/heartbeat"};
     std::atomic<bool> stop{false};
@@ -239,13 +277,16 @@ TEST(BagRoundTrip, RecordInfoPlayReproducesPayloadsAndTiming) {
 
   // Info: the layout, and the counts from both the database and metadata.yaml.
   ASSERT_TRUE(fs::exists(bag_dir / "metadata.yaml"));
-  ASSERT_TRUE(fs::exists(bag_dir / "mission_0.db3"));
+  ASSERT_TRUE(fs::exists(bag_dir / param.file));
   const ct::BagSummary bag = ct::read_bag(bag_dir.string());
   EXPECT_EQ(bag.metadata, ct::BagSummary::Metadata::ok) << bag.metadata_note;
   EXPECT_EQ(bag.message_count, 20u + 3u + 5u);
   const std::string info = ct::format_bag_info(bag);
-  EXPECT_NE(info.find("\nFiles:             mission_0.db3\n"), std::string::npos) << info;
-  EXPECT_NE(info.find("\nStorage id:        sqlite3\n"), std::string::npos) << info;
+  EXPECT_NE(info.find(std::string("\nFiles:             ") + param.file + "\n"), std::string::npos)
+      << info;
+  EXPECT_NE(info.find(std::string("\nStorage id:        ") + param.identifier + "\n"),
+            std::string::npos)
+      << info;
   EXPECT_NE(info.find("\nMessages:          28\n"), std::string::npos) << info;
   EXPECT_NE(info.find("Topic: /sim/clock | Type: corvus/msg/Clock | Count: 20 | "
                       "Serialization Format: cdr\n"),
@@ -262,12 +303,14 @@ TEST(BagRoundTrip, RecordInfoPlayReproducesPayloadsAndTiming) {
     std::ifstream meta(bag_dir / "metadata.yaml");
     const std::string text((std::istreambuf_iterator<char>(meta)),
                            std::istreambuf_iterator<char>());
-    EXPECT_NE(
-        text.find("rosbag2_bagfile_information:\n  version: 9\n  storage_identifier: sqlite3\n"),
-        std::string::npos)
+    EXPECT_NE(text.find(std::string("rosbag2_bagfile_information:\n  version: 9\n  "
+                                    "storage_identifier: ") +
+                        param.identifier + "\n"),
+              std::string::npos)
         << text;
     EXPECT_NE(text.find("  message_count: 28\n"), std::string::npos) << text;
-    EXPECT_NE(text.find("  relative_file_paths:\n    - mission_0.db3\n"), std::string::npos)
+    EXPECT_NE(text.find(std::string("  relative_file_paths:\n    - ") + param.file + "\n"),
+              std::string::npos)
         << text;
     EXPECT_NE(text.find("offered_qos_profiles: \"- history: 3\\n  depth: 0\\n  reliability: 1\\n  "
                         "durability: 1\\n"),
@@ -276,11 +319,15 @@ TEST(BagRoundTrip, RecordInfoPlayReproducesPayloadsAndTiming) {
   }
   // Stored bit for bit: the CDR payloads as published, encapsulation header included.
   for (const auto& [topic, payloads] : sent) {
-    EXPECT_EQ(blobs_of(bag_dir / "mission_0.db3", topic), payloads) << topic;
+    const fs::path file = bag_dir / param.file;
+    EXPECT_EQ(param.storage == ct::BagStorage::sqlite3 ? blobs_of(file, topic)
+                                                       : stored_payloads(file, topic),
+              payloads)
+        << topic;
   }
 
   // Play at -r 2 into subscribers on another domain.
-  cdds::Participant sub(options("subscriber", kDomainPlay));
+  cdds::Participant sub(options("subscriber", param.play_domain));
   std::mutex mutex;
   std::map<std::string, std::vector<Received>> received;
   std::vector<std::unique_ptr<ct::RawReader>> readers;
@@ -296,7 +343,7 @@ TEST(BagRoundTrip, RecordInfoPlayReproducesPayloadsAndTiming) {
         }));
   }
   ct::PlayOptions po;
-  po.domain_id = kDomainPlay;
+  po.domain_id = param.play_domain;
   po.bag = bag_dir.string();
   po.rate = 2.0;
   po.wait_for_readers = 4000ms;
@@ -358,6 +405,7 @@ TEST(BagChild, RecordUntilKilled) {
   ro.domain_id = kDomainKilled;
   ro.output = dir;
   ro.topics = {"/sim/clock"};
+  ro.storage = ct::BagStorage::sqlite3;  // a killed MCAP recorder: integration.mcap_bag's cut file
   ct::record_bag(ro, stop_after(30s));
 }
 

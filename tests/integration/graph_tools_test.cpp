@@ -455,8 +455,10 @@ TEST(GraphTools, RecordedMissionHasEveryTopicAndReplaysByteForByte) {
   const corvus::sim::EarthImagingScenario sc = scenario();
   const std::int64_t steps = sc.episode_steps;
   const fs::path bag = dir.path / "mission";
-  auto launch = start_corvus({"launch", kLaunchFile, "--record", bag.string(), "--summary",
-                              (dir.path / "summary.json").string()},
+  // sqlite3, read here with sqlite itself (MCAP, the default, is read by npm's @mcap/core in
+  // integration.mcap_bag).
+  auto launch = start_corvus({"launch", kLaunchFile, "--record", bag.string(), "--record-storage",
+                              "sqlite3", "--summary", (dir.path / "summary.json").string()},
                              kRecordDomain, dir.path, "launch");
   ASSERT_EQ(launch->wait(40s), 0) << launch->err();
   ASSERT_TRUE(fs::exists(bag / "metadata.yaml")) << launch->err();
@@ -519,8 +521,8 @@ TEST(GraphTools, RecordedMissionHasEveryTopicAndReplaysByteForByte) {
 
   // Play into a fresh recorder on another domain: the state streams, byte for byte, in order.
   const fs::path replayed = dir.path / "replayed";
-  auto recorder = start_corvus({"bag", "record", "-a", "-o", replayed.string()}, kReplayDomain,
-                               dir.path, "rec");
+  auto recorder = start_corvus({"bag", "record", "-a", "-s", "sqlite3", "-o", replayed.string()},
+                               kReplayDomain, dir.path, "rec");
   auto play = start_corvus({"bag", "play", bag.string(), "--wait-for-readers", "10"}, kReplayDomain,
                            dir.path, "play");
   EXPECT_EQ(play->wait(30s), 0) << play->err();

@@ -462,7 +462,8 @@ TEST(Supervisor, RemovesOnlyTheStaleSharedMemoryFilesOfItsRun) {
   // holds it), a dead segment and a stale port of this domain, as a killed launch leaves them.
   write_file(shm / "fastrtps_aaaaaaaaaaaaaaaa", "x");
   write_file(shm / "fastrtps_aaaaaaaaaaaaaaaa_el", "");
-  const int live_lock = ::open((shm / "fastrtps_aaaaaaaaaaaaaaaa_el").c_str(), O_RDONLY | O_CLOEXEC);
+  const int live_lock =
+      ::open((shm / "fastrtps_aaaaaaaaaaaaaaaa_el").c_str(), O_RDONLY | O_CLOEXEC);
   ASSERT_GE(live_lock, 0);
   ASSERT_EQ(::flock(live_lock, LOCK_SH), 0);
   write_file(shm / "fastrtps_bbbbbbbbbbbbbbbb", "x");
@@ -500,11 +501,15 @@ TEST(Supervisor, ACrashLoopCleansItsSharedMemoryAsItGoes) {
   const fs::path shm = dir.path() / "shm";
   fs::create_directories(shm);
   // Run i makes segment i and kills itself; it notes whether run i-1's segment is still there.
-  const std::string script =
-      "cd " + dir.str("") + "; i=$(cat runs 2>/dev/null || echo 0); echo $((i + 1)) > runs; "
-      "if [ $i -gt 0 ] && [ -e " + shm.string() + "/fastrtps_000000000000000$((i - 1)) ]; then "
-      "echo $i >> leftovers; fi; s=" + shm.string() + "/fastrtps_000000000000000$i; "
-      "echo x > $s; : > ${s}_el; kill -KILL $$";
+  const std::string script = "cd " + dir.str("") +
+                             "; i=$(cat runs 2>/dev/null || echo 0); echo $((i + 1)) > runs; "
+                             "if [ $i -gt 0 ] && [ -e " +
+                             shm.string() +
+                             "/fastrtps_000000000000000$((i - 1)) ]; then "
+                             "echo $i >> leftovers; fi; s=" +
+                             shm.string() +
+                             "/fastrtps_000000000000000$i; "
+                             "echo x > $s; : > ${s}_el; kill -KILL $$";
   NodeSpec n = sh_node("loop", script);
   n.respawn = true;
   n.respawn_max_retries = 4;
@@ -805,6 +810,35 @@ TEST_F(LaunchFileTest, TheSimWaitsForEveryOtherCorvusNodeUnlessTheFileNamesItsPe
             0);
 }
 
+// A `bridge` node is `corvus bridge` with its parameters as options, on the launch's domain; the
+// sim does not wait for a heartbeat from it.
+TEST_F(LaunchFileTest, ABridgeNodeIsTheCorvusBridgeVerbOnTheLaunchsDomain) {
+  const LaunchDescription d = load_launch_description(
+      write_launch("launch: live\ndomain_id: 42\nparameters: {scenario: earth_imaging}\n"
+                   "external_topics: [/fsw/config, /policy/request]\nnodes:\n"
+                   "  sim: {node: sim, parameters: {seed: 1}}\n  nav: {node: nav}\n"
+                   "  live: {node: bridge, parameters: {port: 0, publish: [/ground/outage, "
+                   "/fault/thruster]}}\n"),
+      options());
+  ASSERT_EQ(d.nodes.size(), 3u);
+  EXPECT_EQ(params_of(d.nodes.at(0)).back(), "peers=nav");
+  const NodeSpec& bridge = d.nodes.at(2);
+  EXPECT_EQ(bridge.kind, "bridge");
+  EXPECT_EQ(bridge.argv,
+            (std::vector<std::string>{"/opt/corvus/bin/corvus", "bridge", "--port", "0",
+                                      "--address", "127.0.0.1", "--publish", "/ground/outage",
+                                      "--publish", "/fault/thruster"}));
+  EXPECT_FALSE(bridge.checkable);
+  EXPECT_NE(std::find(bridge.environment.begin(), bridge.environment.end(), "CORVUS_DOMAIN_ID=42"),
+            bridge.environment.end());
+  // The default port, and no --publish: a view that accepts nothing.
+  const LaunchDescription plain = load_launch_description(
+      write_launch("launch: view\nnodes:\n  b: {node: bridge}\n", "view.yaml"), options());
+  EXPECT_EQ(plain.nodes.at(0).argv,
+            (std::vector<std::string>{"/opt/corvus/bin/corvus", "bridge", "--port", "8765",
+                                      "--address", "127.0.0.1"}));
+}
+
 // The scenario's topology (sim/scenarios/topology.hpp): a launch whose nodes leave an input
 // unwritten is refused before anything starts, naming the node and the topic, unless the file
 // declares the topic written from outside the launch. The shipped launch files are whole graphs.
@@ -863,7 +897,16 @@ TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
   const std::vector<Case> cases = {
       {"  x: {node: warp}\n",
        "nodes.x.node: unknown node kind 'warp' (expected one of: sim, nav, policy, shield, "
-       "executive, ground, process)"},
+       "executive, ground, bridge, process)"},
+      {"  b: {node: bridge, parameters: {publish: [/ground/outage, /ground/outages]}}\n",
+       "nodes.b.parameters.publish: element 1: '/ground/outages' is not a corvus topic"},
+      {"  b: {node: bridge, parameters: {port: 65536}}\n",
+       "nodes.b.parameters.port: expected an integer in [0, 65535], got '65536'"},
+      {"  b: {node: bridge, on_hang: warn}\n",
+       "nodes.b.on_hang: a bridge node publishes no heartbeat to watch"},
+      {"  b: {node: bridge, parameters: {scenario: small_body}}\n",
+       "nodes.b.parameters.scenario: unknown parameter of a bridge node (it takes: port, address, "
+       "publish)"},
       {"  sim: {node: sim}\n", "nodes.sim.parameters.seed: missing required parameter"},
       {"  sim: {node: sim, parameters: {seed: 1}}\n  sim: {node: nav}\n",
        "nodes.sim: duplicate key 'sim' (line 5; first on line 4)"},
@@ -1044,10 +1087,9 @@ TEST_F(LaunchFileTest, SummaryPaceAndRecordShapeTheGraph) {
   EXPECT_EQ(d.sigint_grace_s, 1.0);
   ASSERT_EQ(d.nodes.size(), 6u);
   EXPECT_EQ(d.nodes[0].name, "record");
-  EXPECT_EQ(d.nodes[0].argv,
-            (std::vector<std::string>{"/opt/corvus/bin/corvus", "bag", "record", "-a",
-                                      "--subscribe-now", "-s", "sqlite3", "-o",
-                                      dir_.str("bags/run1")}));
+  EXPECT_EQ(d.nodes[0].argv, (std::vector<std::string>{"/opt/corvus/bin/corvus", "bag", "record",
+                                                       "-a", "--subscribe-now", "-s", "mcap", "-o",
+                                                       dir_.str("bags/run1")}));
   // Every node that writes the graph's topics waits for the recorder's readers too.
   for (std::size_t i = 1; i < d.nodes.size(); ++i) {
     if (d.nodes[i].kind == "ground" || d.nodes[i].kind == "process") continue;
@@ -1140,10 +1182,11 @@ TEST_F(LaunchFileTest, NodesParseWhatTheLauncherPasses) {
 }
 
 TEST(NodeSchema, EveryKindIsInTheTable) {
-  EXPECT_EQ(node_kind_names(), "sim, nav, policy, shield, executive, ground, process");
+  EXPECT_EQ(node_kind_names(), "sim, nav, policy, shield, executive, ground, bridge, process");
   for (const NodeKind& k : node_kinds()) {
-    EXPECT_EQ(k.executable.empty(), k.name == "process") << k.name;
-    if (k.name != "process") {
+    EXPECT_EQ(k.executable.empty(), k.name == "process" || k.name == "bridge") << k.name;
+    EXPECT_EQ(k.corvus_verb.empty(), k.name != "bridge") << k.name;
+    if (k.name != "process" && k.name != "bridge") {
       EXPECT_NE(k.find("scenario"), nullptr) << k.name;
     }
     for (const ParamSpec& p : k.parameters) {

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Bags checked by readers nobody here wrote (issue 16): `corvus bag record --storage mcap`
-# records a lockstep earth_imaging mission (uncompressed, then zstd chunks); @mcap/core (npm) reads
+# Bags checked by readers nobody here wrote (issue 16): MCAP, the default storage, records a
+# lockstep earth_imaging mission (uncompressed, then zstd chunks); @mcap/core (npm) reads
 # every record of each file, checks every CRC and the summary's statistics and indexes, and
 # @foxglove/ros2idl-parser with @foxglove/rosmsg2-serialization decode every message from the
 # ros2idl schema the file carries; each decoded field must equal `corvus bag export`'s CSV.
@@ -24,10 +24,10 @@ export CORVUS_DOMAIN_ID="$domain"
 topics=(/sim/clock /sim/measurement /sim/resources /sim/science /nav/estimate /policy/request
         /shield/command /fsw/config /ground/schedule /health/heartbeat)
 
-record_mission() {  # record_mission NAME: a lockstep mission recorded by launch --record
-  local name="$1"
+record_mission() {  # record_mission NAME: a lockstep mission recorded by launch --record, whose
+  local name="$1"    # storage is MCAP by default (no --record-storage)
   "$corvus" launch "$src/launch_configs/earth_imaging.yaml" --record "$dir/$name" \
-    --record-storage mcap > "$dir/$name.launch.log" 2>&1 ||
+    > "$dir/$name.launch.log" 2>&1 ||
     { cat "$dir/$name.launch.log"; fail "the mission of $name"; }
 }
 record_packed() {  # the same with zstd chunks, recorded by bag record beside the launch
@@ -100,7 +100,7 @@ grep -q '"zstd"' "$dir/check.out" || fail "the zstd bag has no zstd chunk"
 # bag's topics, QoS and messages read by @foxglove/rosbag2 over sql.js, each message decoded
 # from the ros2idl text of the bag's message_definitions table).
 "$corvus" launch "$src/launch_configs/earth_imaging.yaml" --record "$dir/sqlite" \
-  > "$dir/sqlite.launch.log" 2>&1 || { cat "$dir/sqlite.launch.log"; fail "the sqlite3 mission"; }
+  --record-storage sqlite3 > "$dir/sqlite.launch.log" 2>&1 || { cat "$dir/sqlite.launch.log"; fail "the sqlite3 mission"; }
 args=()
 for t in "${topics[@]}"; do
   csv="$dir/sqlite_${t//\//_}.csv"
