@@ -65,6 +65,7 @@ corvus_embed_text(corvus_dds dds_profile_text ${CMAKE_CURRENT_SOURCE_DIR}/dds/pr
 # scenario above corvus_sim (small_body: policy/) come in through LaunchOptions.
 add_library(corvus_launch STATIC
   launch/child_process.cpp
+  launch/host_profile.cpp
   launch/launch_file.cpp
   launch/launch_report.cpp
   launch/line_prefixer.cpp

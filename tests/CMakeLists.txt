@@ -292,6 +292,15 @@ add_test(NAME cli.plot_small_body
 set_tests_properties(cli.plot_earth_imaging cli.plot_small_body PROPERTIES LABELS integration
                      TIMEOUT 300 FIXTURES_REQUIRED dds_shm)
 
+# A graph across two machines, made here of two network namespaces and a veth pair (issue 17;
+# tests/integration/multi_host_test.sh): the discovery server and the unicast peers. It makes and
+# removes its own namespaces (root), and is skipped (exit 77) where it cannot.
+add_test(NAME integration.multi_host
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/multi_host_test.sh ${CORVUS_EXE}
+                 ${CMAKE_SOURCE_DIR} 215)
+set_tests_properties(integration.multi_host PROPERTIES LABELS integration TIMEOUT 300
+                     SKIP_RETURN_CODE 77)
+
 # corvus train / eval on 1, 2 and 3 MPI ranks (issue 19): the same bytes as one process, resume
 # across rank counts, agreed refusals, a killed rank (tests/mpi/ranks_test.sh). Shared memory and
 # loopback only.

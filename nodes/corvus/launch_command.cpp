@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -29,6 +30,7 @@ struct LaunchCliOptions {
   std::string summary;
   std::string record;
   std::string record_storage = "mcap";
+  std::string host;
   double pace = 0.0;
   double sigint_grace = 0.0;
   double sigterm_grace = 0.0;
@@ -42,12 +44,36 @@ void note(const std::string& line) {
   std::fprintf(stderr, "[corvus launch] %s\n", line.c_str());
 }
 
+// The private directory of one launch's generated files (a multi-host launch's DDS profiles),
+// removed with everything in it when the launch ends.
+class RunDirectory {
+ public:
+  RunDirectory() {
+    const std::filesystem::path base = std::filesystem::temp_directory_path();
+    std::string pattern = (base / "corvus_launch_XXXXXX").string();
+    if (::mkdtemp(pattern.data()) == nullptr)
+      throw std::runtime_error("mkdtemp " + pattern + ": " + std::strerror(errno));
+    path_ = pattern;
+  }
+  ~RunDirectory() {
+    std::error_code ec;
+    std::filesystem::remove_all(path_, ec);
+  }
+  RunDirectory(const RunDirectory&) = delete;
+  RunDirectory& operator=(const RunDirectory&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
 launch::LaunchOptions launch_options(const LaunchCliOptions& cli) {
   launch::LaunchOptions o;
   o.sets = cli.sets;
   o.summary_path = cli.summary;
   o.record_dir = cli.record;
   o.record_storage = cli.record_storage;
+  o.host = cli.host;
   if (cli.pace_option->count() > 0) o.pace = cli.pace;
   if (cli.sigint_option->count() > 0) o.sigint_grace_s = cli.sigint_grace;
   if (cli.sigterm_option->count() > 0) o.sigterm_grace_s = cli.sigterm_grace;
@@ -67,6 +93,9 @@ Command add_launch_command(CLI::App& app) {
   CLI::App* cmd =
       app.add_subcommand("launch", "Start a node graph from a YAML launch file and supervise it");
   cmd->add_option("file", opts->file, "Launch file (YAML)")->required();
+  cmd->add_option("--host", opts->host,
+                  "Start this host's share of a launch file with `hosts` (the other hosts run "
+                  "the same command with their own name)");
   cmd->add_option("--set", opts->sets, "Override a launch-file key: key.path=value")->take_all();
   cmd->add_option("--summary", opts->summary,
                   "Mission summary JSON for the sim node to write (printed at the end; the "
@@ -91,8 +120,12 @@ Command add_launch_command(CLI::App& app) {
                 "Check the file and print each node's command; start nothing");
 
   return [opts]() {
-    const launch::LaunchDescription desc =
-        launch::load_launch_description(opts->file, launch_options(*opts));
+    const RunDirectory run_dir;
+    launch::LaunchOptions lo = launch_options(*opts);
+    lo.generated_dir = run_dir.path();
+    const launch::LaunchDescription desc = launch::load_launch_description(opts->file, lo);
+    for (const launch::GeneratedFile& f : desc.generated_files)
+      write_file_atomically(f.path, f.text);
     if (opts->print) {
       for (const launch::NodeSpec& n : desc.nodes)
         std::printf("%s: %s\n", n.name.c_str(), launch::command_line_text(n.argv).c_str());
@@ -121,8 +154,9 @@ Command add_launch_command(CLI::App& app) {
         note("FAILED: " + desc.file + ": " + *why + "; nothing was started");
         return 2;
       }
-      note("launching " + desc.name + " from " + desc.file + " on domain " +
-           std::to_string(desc.domain_id) + " (" + std::to_string(desc.nodes.size()) + " nodes)");
+      note("launching " + desc.name + (desc.host.empty() ? "" : " (host " + desc.host + ")") +
+           " from " + desc.file + " on domain " + std::to_string(desc.domain_id) + " (" +
+           std::to_string(desc.nodes.size()) + " nodes)");
       std::fflush(stderr);
       outcome = supervisor.run();
     }

@@ -15,6 +15,7 @@
 
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/topics.hpp"
+#include "nodes/launch/host_profile.hpp"
 #include "nodes/launch/node_schema.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
@@ -81,7 +82,18 @@ struct NodeEntry {
   std::string name;
   Section section;
   const NodeKind* kind;
+  std::string host;  ///< of a multi-host launch; empty otherwise
 };
+
+// A program named without a '/', searched in PATH; empty if it is not there.
+std::string find_in_path(const std::string& program, const LaunchOptions& options) {
+  for (const std::string& dir : split(options.search_path, ':')) {
+    if (dir.empty()) continue;
+    const fs::path candidate = fs::path(dir) / program;
+    if (is_executable_file(candidate)) return absolute_normal(candidate, fs::current_path());
+  }
+  return "";
+}
 
 // The executable of a kind, searched in the node path.
 fs::path find_node_executable(const NodeKind& kind, const LaunchOptions& options,
@@ -105,11 +117,7 @@ std::string resolve_program(const std::string& program, const fs::path& base,
     if (!is_executable_file(p)) params.fail("command", "not an executable file: " + p.string());
     return p.string();
   }
-  for (const std::string& dir : split(options.search_path, ':')) {
-    if (dir.empty()) continue;
-    const fs::path candidate = fs::path(dir) / program;
-    if (is_executable_file(candidate)) return absolute_normal(candidate, fs::current_path());
-  }
+  if (std::string found = find_in_path(program, options); !found.empty()) return found;
   params.fail("command", "cannot find the program " + config::quote(program) + " in PATH");
 }
 
@@ -213,6 +221,74 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
     }
   }
 
+  // Hosts (a multi-host launch): each node names its host; this machine starts the share that
+  // --host names, with a profile written for it (nodes/launch/host_profile.hpp).
+  std::vector<HostAddress> hosts;
+  std::optional<DiscoveryServer> discovery_server;
+  if (root.has("hosts")) {
+    if (!out.profile.empty())
+      root.fail("hosts", "a launch with hosts writes each host's DDS profile: remove `profile`");
+    const Section hs = root.section("hosts");
+    for (const std::string& name : hs.keys()) {
+      if (!is_valid_node_name(name))
+        hs.fail(name, "bad host name (expected a letter, then letters, digits, '_' or '-')");
+      const Section h = hs.section(name);
+      const std::string address = h.string("address");
+      if (!is_unicast_ipv4(address))
+        h.fail("address", "expected a unicast IPv4 address, got " + config::quote(address));
+      for (const HostAddress& other : hosts) {
+        if (other.address == address)
+          h.fail("address", address + " is also host " + other.name + "'s");
+      }
+      h.finish();
+      hosts.push_back(HostAddress{name, address});
+    }
+    if (hosts.empty()) root.fail("hosts", "expected at least one host");
+    const auto host_names = [&] {
+      std::vector<std::string> names;
+      for (const HostAddress& h : hosts) names.push_back(h.name);
+      return join(names, ", ");
+    };
+    const auto find_host = [&](const std::string& name) -> const HostAddress* {
+      for (const HostAddress& h : hosts)
+        if (h.name == name) return &h;
+      return nullptr;
+    };
+    if (root.has("discovery")) {
+      const Section d = root.section("discovery");
+      if (d.choice("mode", {"peers", "server"}) == "server") {
+        const std::string host = d.string("host");
+        const HostAddress* h = find_host(host);
+        if (h == nullptr)
+          d.fail("host", config::quote(host) + " is not a host of this launch (" + host_names() +
+                             ")");
+        DiscoveryServer server{host, h->address, 11811};
+        if (d.has("port")) server.port = static_cast<std::uint16_t>(d.integer("port", 1, 65535));
+        discovery_server = server;
+      } else if (d.has("host") || d.has("port")) {
+        d.fail(d.has("host") ? "host" : "port", "allowed only with mode: server");
+      }
+      d.finish();
+    }
+    if (options.host.empty())
+      throw ConfigError(out.file + ": hosts: name this machine's share with --host (one of: " +
+                        host_names() + ")");
+    const HostAddress* self = find_host(options.host);
+    if (self == nullptr)
+      throw ConfigError("--host " + options.host + ": " + out.file + " has no such host (" +
+                        host_names() + ")");
+    if (options.generated_dir.empty())
+      throw ConfigError("--host " + options.host + ": no directory for the host's DDS profile");
+    out.host = self->name;
+    out.profile = (fs::path(options.generated_dir) / ("corvus_" + self->name + ".xml")).string();
+    out.generated_files.push_back(
+        GeneratedFile{out.profile, host_participant_profile(*self, hosts, discovery_server)});
+  } else {
+    if (root.has("discovery")) root.fail("discovery", "allowed only with hosts");
+    if (!options.host.empty())
+      throw ConfigError("--host " + options.host + ": " + out.file + " names no hosts");
+  }
+
   if (root.has("shutdown")) {
     const Section s = root.section("shutdown");
     if (s.has("sigint_grace_s")) out.sigint_grace_s = s.number("sigint_grace_s", 0.0, 3600.0);
@@ -266,7 +342,20 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
       node.fail("node", "unknown node kind " + config::quote(kind_name) +
                             " (expected one of: " + node_kind_names() + ")");
     }
-    entries.push_back(NodeEntry{name, std::move(node), kind});
+    std::string host;
+    if (!hosts.empty()) {
+      host = node.string("host");
+      if (std::none_of(hosts.begin(), hosts.end(),
+                       [&](const HostAddress& h) { return h.name == host; })) {
+        std::vector<std::string> names;
+        for (const HostAddress& h : hosts) names.push_back(h.name);
+        node.fail("host",
+                  config::quote(host) + " is not a host of this launch (" + join(names, ", ") + ")");
+      }
+    } else if (node.has("host")) {
+      node.fail("host", "allowed only in a launch file with hosts");
+    }
+    entries.push_back(NodeEntry{name, std::move(node), kind, std::move(host)});
   }
 
   std::vector<std::string> sims;
@@ -280,9 +369,16 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
                         "; expected one");
     }
   };
+  // Of a multi-host launch, only the nodes of this host start here.
+  const auto local = [&](const NodeEntry& e) { return hosts.empty() || e.host == out.host; };
   std::string summary_abs;
   if (!options.summary_path.empty()) {
     need_one_sim("--summary " + options.summary_path);
+    for (const NodeEntry& e : entries) {
+      if (e.kind->name == "sim" && !local(e))
+        throw ConfigError("--summary " + options.summary_path + ": the sim runs on host " +
+                          e.host + ", not " + out.host + ": give --summary there");
+    }
     const fs::path p = absolute_normal(options.summary_path, fs::current_path());
     std::error_code ec;
     if (!fs::is_directory(p.parent_path(), ec)) {
@@ -317,7 +413,29 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
                 options.record_storage,
                 "-o",
                 absolute_normal(options.record_dir, fs::current_path()).string()};
+    rec.serves_others = true;
     out.nodes.push_back(std::move(rec));
+  }
+  if (discovery_server && discovery_server->host == out.host) {
+    // The discovery server of the launch (fastdds-tools' server), first to start, bound to its
+    // host's address alone by its profile.
+    if (first_line.count("discovery"))
+      throw ConfigError("discovery: " + out.file + " already has a node named 'discovery'");
+    const std::string program = find_in_path("fast-discovery-server", options);
+    if (program.empty())
+      throw ConfigError(out.file +
+                        ": discovery: cannot find fast-discovery-server in PATH (Debian's "
+                        "fastdds-tools)");
+    GeneratedFile server{
+        (fs::path(options.generated_dir) / "corvus_discovery_server.xml").string(),
+        discovery_server_profile(*discovery_server)};
+    NodeSpec ds;
+    ds.name = "discovery";
+    ds.kind = "process";
+    ds.argv = {program, "-x", server.path};
+    ds.serves_others = true;
+    out.generated_files.push_back(std::move(server));
+    out.nodes.insert(out.nodes.begin(), std::move(ds));
   }
 
   // Every key of the file is checked before anything outside it (executables, programs).
@@ -413,6 +531,7 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
     }
     for (const ParamSpec& p : e.kind->parameters) taken_keys.insert(std::string(p.name));
     if (e.kind->name == "sim" && values.has("summary")) out.summary_path = values.text("summary");
+    spec.serves_others = !e.kind->corvus_verb.empty();  // the bridge
     node.finish();
     checked.push_back(Checked{&e, std::move(spec), std::move(values), std::move(params)});
   }
@@ -424,6 +543,7 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
   root.finish();
 
   for (Checked& c : checked) {
+    if (!local(*c.entry)) continue;  // another host's: checked above, started there
     const NodeKind& kind = *c.entry->kind;
     NodeSpec& spec = c.spec;
     if (!kind.corvus_verb.empty()) {

@@ -52,6 +52,15 @@ struct NodeSpec {
   /// on_hang: restart — a hung node (alive, heartbeat missed) is killed, and its respawn (if
   /// any) follows; otherwise the launcher only warns.
   bool restart_on_hang = false;
+  /// A service of the other nodes (the recorder, the bridge, a discovery server): stopped once
+  /// every node that is not a service has ended (a host's share without the sim ends so).
+  bool serves_others = false;
+};
+
+/// A file the launcher writes before it starts anything (a multi-host launch's DDS profiles).
+struct GeneratedFile {
+  std::string path;
+  std::string text;
 };
 
 struct LaunchDescription {
@@ -62,6 +71,10 @@ struct LaunchDescription {
   double sigint_grace_s = 5.0;
   double sigterm_grace_s = 3.0;
   std::string summary_path;  ///< the sim node's `summary` (absolute), empty if none
+  /// A multi-host launch (`hosts`): this machine's share, its profile (`profile`) and the
+  /// discovery server's, to write before the start; `nodes` holds this host's nodes only.
+  std::string host;
+  std::vector<GeneratedFile> generated_files;
   std::vector<NodeSpec> nodes;
   std::string resolved_yaml;  ///< the file with its overrides applied, for records of the run
 };
@@ -90,6 +103,10 @@ struct LaunchOptions {
   std::string record_dir;         ///< --record: adds node `record`, `corvus bag record -a -o DIR`
   std::string record_storage = "mcap";    ///< --record-storage: its `bag record -s`
   std::optional<double> pace;             ///< --pace R: every sim node runs paced at rate R
+  /// --host NAME: the share of a multi-host launch file to start here (required with `hosts`).
+  std::string host;
+  /// Where a multi-host launch's generated profiles go (the launch command's private directory).
+  std::string generated_dir;
   std::optional<double> sigint_grace_s;   ///< overrides the file's shutdown.sigint_grace_s
   std::optional<double> sigterm_grace_s;  ///< overrides the file's shutdown.sigterm_grace_s
   /// Directories searched, in order, for the node executables corvus-<kind>.

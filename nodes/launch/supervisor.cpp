@@ -178,6 +178,18 @@ bool Supervisor::any_active() const {
                      [](const Node& n) { return n.state != State::kDone; });
 }
 
+// True once a launch with services (NodeSpec::serves_others) and other nodes has only services
+// left running; a launch of services alone runs until it is stopped.
+bool Supervisor::served_nodes_have_ended() const {
+  bool services = false;
+  bool served = false;
+  for (const Node& n : nodes_) {
+    (n.spec.serves_others ? services : served) = true;
+    if (!n.spec.serves_others && n.state != State::kDone) return false;
+  }
+  return services && served;
+}
+
 void Supervisor::start_due(Clock::time_point now) {
   for (std::size_t i = 0; i < nodes_.size() && !stopping_; ++i) {
     if (nodes_[i].state == State::kWaiting && nodes_[i].start_at <= now) start(i, now);
@@ -576,6 +588,8 @@ LaunchOutcome Supervisor::run() {
   while (true) {
     const Clock::time_point now = Clock::now();
     if (!stopping_) start_due(now);
+    if (!stopping_ && served_nodes_have_ended())
+      begin_stop("every node its services serve has ended", now);
     if (stopping_ && now >= stage_deadline_) escalate(now);
     reap_lingering(now);
     if (!any_active()) {

@@ -165,6 +165,7 @@ class Supervisor {
   void start_heartbeat_monitor();
   void handle_health(Clock::time_point now);
   bool any_active() const;
+  bool served_nodes_have_ended() const;
   std::vector<std::string> environment_of(const NodeSpec& spec) const;
   LaunchOutcome finish();
 

@@ -333,6 +333,26 @@ TEST(Supervisor, ANodeThatRecoversAfterARespawnIsNotAFailure) {
   EXPECT_EQ(r.outcome.exit_code, 0) << r.outcome.reason;
 }
 
+// A host's share without the sim: its services (a discovery server, a recorder) are stopped,
+// cleanly, once the nodes they serve have ended; a launch of services alone is not ended by that
+// rule.
+TEST(Supervisor, ServicesStopOnceTheNodesTheyServeHaveEnded) {
+  TempDir dir;
+  NodeSpec server = sh_node("discovery", "exec sleep 30");
+  server.serves_others = true;
+  const RunResult r =
+      supervise(dir, {server, sh_node("nav", "sleep 0.3"), sh_node("shield", "sleep 0.5")});
+  EXPECT_EQ(r.outcome.exit_code, 0) << r.outcome.reason;
+  EXPECT_EQ(r.outcome.reason, "every node finished with exit 0");
+  EXPECT_LT(r.elapsed_s, 5.0);
+  const NodeOutcome& s = node(r, "discovery");
+  ASSERT_EQ(s.runs.size(), 1u);
+  EXPECT_TRUE(s.runs[0].stopped_by_launcher);
+  EXPECT_EQ(s.runs[0].strongest_signal_sent, SIGINT);
+  EXPECT_FALSE(s.failed);
+  EXPECT_GE(s.runs[0].end_s, node(r, "shield").runs[0].end_s);
+}
+
 TEST(Supervisor, OnExitShutdownStopsTheRest) {
   TempDir dir;
   NodeSpec mission = sh_node("mission", "sleep 0.3; echo done");
@@ -808,6 +828,109 @@ TEST_F(LaunchFileTest, TheSimWaitsForEveryOtherCorvusNodeUnlessTheFileNamesItsPe
   EXPECT_EQ(std::count_if(alone.begin(), alone.end(),
                           [](const std::string& p) { return p.starts_with("peers="); }),
             0);
+}
+
+// A multi-host launch: each host starts its own share with its own profile (SHM and UDPv4 on the
+// host's address alone; discovery by the server or announced to every host), the discovery
+// server's host starts the server first; the sim still waits for the nodes of every host.
+const char* const kTwoHosts = R"(launch: two
+hosts:
+  flight: {address: 10.1.0.1}
+  simulation: {address: 10.1.0.2}
+discovery: {mode: server, host: simulation, port: 12000}
+external_topics: [/shield/command]
+parameters: {scenario: earth_imaging}
+nodes:
+  nav: {node: nav, host: flight}
+  executive: {node: executive, host: flight}
+  sim: {node: sim, host: simulation, parameters: {seed: 1}}
+)";
+
+TEST_F(LaunchFileTest, EachHostStartsItsShareWithAProfileBoundToItsAddress) {
+  LaunchOptions o = options();
+  o.generated_dir = dir_.str("run");
+  o.host = "flight";
+  const LaunchDescription flight = load_launch_description(write_launch(kTwoHosts), o);
+  EXPECT_EQ(flight.host, "flight");
+  ASSERT_EQ(flight.nodes.size(), 2u);
+  EXPECT_EQ(flight.nodes[0].name, "nav");
+  EXPECT_EQ(flight.nodes[1].name, "executive");
+  EXPECT_EQ(flight.profile, dir_.str("run/corvus_flight.xml"));
+  ASSERT_EQ(flight.generated_files.size(), 1u);
+  const std::string& xml = flight.generated_files[0].text;
+  EXPECT_EQ(flight.generated_files[0].path, flight.profile);
+  EXPECT_NE(xml.find("<interfaceWhiteList><address>10.1.0.1</address></interfaceWhiteList>"),
+            std::string::npos)
+      << xml;
+  EXPECT_NE(xml.find("<discoveryProtocol>CLIENT</discoveryProtocol>"), std::string::npos) << xml;
+  EXPECT_NE(xml.find("<address>10.1.0.2</address><port>12000</port>"), std::string::npos) << xml;
+  EXPECT_EQ(xml.find("127.0.0.1"), std::string::npos) << xml;
+  EXPECT_EQ(xml.find("ulticast"), std::string::npos) << xml;
+  for (const NodeSpec& n : flight.nodes) {
+    EXPECT_NE(std::find(n.argv.begin(), n.argv.end(), flight.profile), n.argv.end()) << n.name;
+  }
+
+  o.host = "simulation";
+  const LaunchDescription sim = load_launch_description(write_launch(kTwoHosts), o);
+  ASSERT_EQ(sim.nodes.size(), 2u);
+  EXPECT_EQ(sim.nodes[0].name, "discovery");
+  EXPECT_TRUE(sim.nodes[0].serves_others);
+  EXPECT_EQ(sim.nodes[0].argv.at(1), "-x");
+  ASSERT_EQ(sim.generated_files.size(), 2u);
+  EXPECT_EQ(sim.nodes[0].argv.at(2), sim.generated_files[1].path);
+  const std::string& server = sim.generated_files[1].text;
+  EXPECT_NE(server.find("<discoveryProtocol>SERVER</discoveryProtocol>"), std::string::npos);
+  EXPECT_NE(server.find("<prefix>44.53.00.5f.45.50.52.4f.53.49.4d.41</prefix>"), std::string::npos);
+  EXPECT_NE(server.find("<address>10.1.0.2</address><port>12000</port>"), std::string::npos);
+  EXPECT_EQ(params_of(sim.nodes[1]).back(), "peers=nav,executive");  // every host's nodes
+
+  // Peers: SIMPLE discovery announced to both hosts' addresses, no server.
+  const std::string peers = std::string(kTwoHosts).replace(
+      std::string(kTwoHosts).find("{mode: server, host: simulation, port: 12000}"), 45,
+      "{mode: peers}");
+  const LaunchDescription p = load_launch_description(write_launch(peers, "peers.yaml"), o);
+  ASSERT_EQ(p.generated_files.size(), 1u);
+  EXPECT_EQ(p.nodes.size(), 1u);
+  EXPECT_NE(p.generated_files[0].text.find(
+                "<initialPeersList><locator><udpv4><address>10.1.0.1</address></udpv4></locator>"
+                "<locator><udpv4><address>10.1.0.2</address></udpv4></locator></initialPeersList>"),
+            std::string::npos)
+      << p.generated_files[0].text;
+}
+
+TEST_F(LaunchFileTest, AMultiHostLaunchRefusesWhatItCannotPlace) {
+  LaunchOptions o = options();
+  o.generated_dir = dir_.str("run");
+  const std::string f = dir_.str("launch/bad.yaml") + ": ";
+  EXPECT_EQ(refusal(kTwoHosts, o),
+            f + "hosts: name this machine's share with --host (one of: flight, simulation)");
+  o.host = "ground";
+  EXPECT_EQ(refusal(kTwoHosts, o), "--host ground: " + dir_.str("launch/bad.yaml") +
+                                       " has no such host (flight, simulation)");
+  o.host = "flight";
+  const auto with = [](std::string text, const std::string& from, const std::string& to) {
+    return text.replace(text.find(from), from.size(), to);
+  };
+  EXPECT_EQ(refusal(with(kTwoHosts, "host: simulation, parameters", "host: lab, parameters"), o),
+            f + "nodes.sim.host: 'lab' is not a host of this launch (flight, simulation)");
+  EXPECT_EQ(refusal(with(kTwoHosts, "{node: nav, host: flight}", "{node: nav}"), o),
+            f + "nodes.nav.host: missing required key");
+  EXPECT_EQ(refusal(with(kTwoHosts, "10.1.0.1", "224.0.0.1"), o),
+            f + "hosts.flight.address: expected a unicast IPv4 address, got '224.0.0.1'");
+  EXPECT_EQ(refusal(with(kTwoHosts, "10.1.0.1", "10.1.0.2"), o),
+            f + "hosts.simulation.address: 10.1.0.2 is also host flight's");
+  EXPECT_EQ(refusal(with(kTwoHosts, "host: simulation, port", "host: moon, port"), o),
+            f + "discovery.host: 'moon' is not a host of this launch (flight, simulation)");
+  EXPECT_EQ(refusal(with(kTwoHosts, "mode: server", "mode: peers"), o),
+            f + "discovery.host: allowed only with mode: server");
+  o.summary_path = dir_.str("run.json");
+  EXPECT_EQ(refusal(kTwoHosts, o), "--summary " + dir_.str("run.json") +
+                                       ": the sim runs on host simulation, not flight: give "
+                                       "--summary there");
+  LaunchOptions single = options();
+  single.host = "flight";
+  EXPECT_EQ(refusal(kDemo, single),
+            "--host flight: " + dir_.str("launch/bad.yaml") + " names no hosts");
 }
 
 // A `bridge` node is `corvus bridge` with its parameters as options, on the launch's domain; the

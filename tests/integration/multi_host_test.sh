@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# A graph across two machines without leaving this one (issue 17): two network namespaces made
+# here ("flight computer" and "simulation host", a veth pair between them, addresses only inside
+# them, each with its own /dev/shm so shared memory cannot cross), launch_configs/
+# earth_imaging_two_hosts.yaml started in each with `corvus launch --host NAME`:
+#  1. discovery through the Fast DDS discovery server the simulation host's launcher starts: the
+#     mission's summary equals `corvus eval --episodes 1` of the same seed, field for field;
+#  2. the same with SIMPLE discovery announced to both addresses (discovery: peers).
+# The namespaces are removed whatever happens. Without the rights to make them, the test says so
+# and exits 77 (ctest: skipped).
+# Usage: multi_host_test.sh CORVUS SOURCE_DIR DOMAIN
+set -euo pipefail
+corvus="$(readlink -f "$1")"
+src="$(readlink -f "$2")"
+domain="$3"
+dir="$(mktemp -d)"
+tag="$$"
+fc="cvs_fc_$tag"
+sh_ns="cvs_sim_$tag"
+veth_fc="cvf$tag"
+veth_sim="cvs$tag"
+fc_addr=10.250.77.1
+sim_addr=10.250.77.2
+pids=()
+cleanup() {
+  for p in "${pids[@]}"; do kill -INT "$p" 2> /dev/null || true; done
+  for p in "${pids[@]}"; do wait "$p" 2> /dev/null || true; done
+  ip netns del "$fc" 2> /dev/null || true
+  ip netns del "$sh_ns" 2> /dev/null || true
+  if [ -n "${CORVUS_KEEP_TEST_DIR:-}" ]; then echo "kept $dir" >&2; else rm -rf "$dir"; fi
+}
+trap cleanup EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+if ! ip netns add "$fc" 2> "$dir/netns.err"; then
+  echo "SKIP: cannot make a network namespace here ($(head -n 1 "$dir/netns.err")): multi-host" \
+       "runs need root (CAP_SYS_ADMIN, CAP_NET_ADMIN)"
+  exit 77
+fi
+ip netns add "$sh_ns"
+ip link add "$veth_fc" type veth peer name "$veth_sim"
+ip link set "$veth_fc" netns "$fc"
+ip link set "$veth_sim" netns "$sh_ns"
+ip -n "$fc" addr add "$fc_addr/24" dev "$veth_fc"
+ip -n "$sh_ns" addr add "$sim_addr/24" dev "$veth_sim"
+for ns in "$fc" "$sh_ns"; do ip -n "$ns" link set lo up; done
+ip -n "$fc" link set "$veth_fc" up
+ip -n "$sh_ns" link set "$veth_sim" up
+
+# in_host NS CMD...: CMD in namespace NS with a /dev/shm of its own (ip netns exec runs it in a
+# mount namespace of its own, so the mount stays there).
+in_host() {
+  local ns="$1"; shift
+  ip netns exec "$ns" sh -c 'mount -t tmpfs -o size=512m tmpfs /dev/shm && exec "$@"' sh "$@"
+}
+
+two_host_mission() {  # two_host_mission NAME FILE [launch options]: both shares, the summary
+  local name="$1" file="$2"; shift 2
+  local addresses=(--set "hosts.flight.address=$fc_addr" --set "hosts.simulation.address=$sim_addr")
+  CORVUS_DOMAIN_ID="$domain" in_host "$sh_ns" "$corvus" launch "$file" --host simulation \
+    "${addresses[@]}" --summary "$dir/$name.json" "$@" > "$dir/$name.sim.log" 2>&1 &
+  local sim_launch=$!
+  pids+=("$sim_launch")
+  CORVUS_DOMAIN_ID="$domain" in_host "$fc" "$corvus" launch "$file" --host flight \
+    "${addresses[@]}" "$@" > "$dir/$name.flight.log" 2>&1 &
+  local flight_launch=$!
+  pids+=("$flight_launch")
+  local rc=0
+  wait "$sim_launch" || rc=$?
+  [ "$rc" -eq 0 ] || { cat "$dir/$name.sim.log"; fail "$name: the simulation host's launch exited $rc"; }
+  rc=0
+  wait "$flight_launch" || rc=$?
+  [ "$rc" -eq 0 ] || { cat "$dir/$name.flight.log"; fail "$name: the flight computer's launch exited $rc"; }
+  grep -q "OK: mission complete: sim exited 0" "$dir/$name.sim.log" || fail "$name: no mission"
+  grep -q "OK: every node finished with exit 0" "$dir/$name.flight.log" ||
+    fail "$name: the flight share did not end cleanly: $(tail -n 5 "$dir/$name.flight.log")"
+}
+
+same_as_eval() {  # same_as_eval NAME: every field of the summary but `graph` equals eval's
+  python3 - "$dir/$1.json" "$dir/eval.json" <<'PY'
+import json, sys
+graph, offline = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+graph.pop("graph")
+assert set(graph) == set(offline), (sorted(set(graph) ^ set(offline)))
+def leaves(x, path=""):
+    if isinstance(x, dict):
+        for k, v in x.items(): yield from leaves(v, f"{path}.{k}")
+    elif isinstance(x, list):
+        for i, v in enumerate(x): yield from leaves(v, f"{path}[{i}]")
+    else:
+        yield path, x
+a, b = dict(leaves(graph)), dict(leaves(offline))
+diff = [k for k in sorted(set(a) | set(b)) if a.get(k) != b.get(k)]
+assert not diff, f"{len(diff)} fields differ, e.g. {diff[:5]}"
+print(f"  {len(a)} fields equal eval's; trajectory hash {graph['episodes'][0]['trajectory_hash']}")
+PY
+}
+
+"$corvus" eval --scenario earth_imaging --policy "$src/policy/trained/earth_imaging.yaml" \
+  --episodes 1 --seed 1000000 --json "$dir/eval.json" > /dev/null
+
+# 1. The discovery server on the simulation host.
+two_host_mission server "$src/launch_configs/earth_imaging_two_hosts.yaml"
+grep -q "started discovery" "$dir/server.sim.log" || fail "no discovery server was started"
+echo "1. discovery server: the mission flew across the two namespaces"
+same_as_eval server
+for ns in "$fc" "$sh_ns"; do
+  bytes="$(ip netns exec "$ns" cat "/sys/class/net/$([ "$ns" = "$fc" ] && echo "$veth_fc" || echo "$veth_sim")/statistics/tx_bytes")"
+  [ "$bytes" -gt 10000 ] || fail "only $bytes bytes left $ns over the veth link"
+  echo "  $ns sent $bytes bytes over the veth link"
+done
+
+# 2. SIMPLE discovery, announced to both addresses (the same file with discovery: peers).
+sed -e 's|^discovery: .*|discovery: {mode: peers}|' \
+    -e "s|\.\./policy/trained/|$src/policy/trained/|" \
+    "$src/launch_configs/earth_imaging_two_hosts.yaml" > "$dir/two_hosts_peers.yaml"
+two_host_mission peers "$dir/two_hosts_peers.yaml"
+if grep -q "started discovery" "$dir/peers.sim.log"; then fail "a discovery server with mode: peers"; fi
+echo "2. peers: the mission flew across the two namespaces"
+same_as_eval peers
