@@ -40,6 +40,13 @@ add_library(corvus_nav STATIC nav/ekf.cpp)
 corvus_headers(corvus_nav FILES nodes/nav/ekf.hpp)
 target_link_libraries(corvus_nav PUBLIC corvus_sim)
 
+# corvus_security: DDS Security keystores (identity and permissions CAs, node enclaves, governance
+# and permissions documents signed S/MIME) with the OpenSSL library; file generation only, no DDS.
+find_package(OpenSSL REQUIRED)
+add_library(corvus_security STATIC security/keystore.cpp)
+corvus_headers(corvus_security DIRS nodes/security)
+target_link_libraries(corvus_security PUBLIC corvus_sim PRIVATE OpenSSL::Crypto)
+
 # corvus_dds: the shared DDS layer (participant from the embedded loopback profile, topic table,
 # QoS table, typed writer/reader, heartbeat, shutdown, /dev/shm clean-up). Runners link it; node
 # logic libraries, policy/ and the step components never do. The message set (corvus_msgs) comes
@@ -55,7 +62,7 @@ add_library(corvus_dds STATIC
   dds/status.cpp
   dds/topics.cpp)
 corvus_headers(corvus_dds DIRS nodes/dds)
-target_link_libraries(corvus_dds PUBLIC corvus_msgs fastrtps fastcdr)
+target_link_libraries(corvus_dds PUBLIC corvus_msgs fastrtps fastcdr corvus_security)
 corvus_embed_text(corvus_dds dds_profile_text ${CMAKE_CURRENT_SOURCE_DIR}/dds/profiles/corvus_loopback.xml)
 
 # corvus_launch: `corvus launch` — launch files checked against the node parameter schema table
@@ -69,6 +76,7 @@ add_library(corvus_launch STATIC
   launch/launch_report.cpp
   launch/line_prefixer.cpp
   launch/node_schema.cpp
+  launch/security_roles.cpp
   launch/signal_pipe.cpp
   launch/supervisor.cpp
   launch/unique_fd.cpp)

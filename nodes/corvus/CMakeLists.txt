@@ -10,7 +10,7 @@ add_library(corvus_cli STATIC app.cpp eval_command.cpp bench_command.cpp bench_s
                        dds_bench.cpp small_body_bench.cpp low_thrust_bench.cpp train_command.cpp
                        launch_command.cpp topic_command.cpp bag_command.cpp outage_command.cpp
                        optimize_command.cpp fault_command.cpp mpi_world.cpp
-                       train_bench.cpp bridge_command.cpp progress.cpp)
+                       train_bench.cpp bridge_command.cpp progress.cpp security_command.cpp)
 corvus_headers(corvus_cli FILES
   nodes/corvus/app.hpp
   nodes/corvus/bench_support.hpp

@@ -15,6 +15,7 @@ Verbs add_verbs(CLI::App& app) {
   verbs.emplace_back("outage", add_outage_command(app));
   verbs.emplace_back("optimize", add_optimize_command(app));
   verbs.emplace_back("fault", add_fault_command(app));
+  verbs.emplace_back("security", add_security_command(app));
   return verbs;
 }
 

@@ -48,6 +48,7 @@ Command add_bridge_command(CLI::App& app);
 Command add_outage_command(CLI::App& app);
 Command add_optimize_command(CLI::App& app);
 Command add_fault_command(CLI::App& app);
+Command add_security_command(CLI::App& app);
 
 /// An unsigned 64-bit integer written as digits only: CLI11 wraps "-1" to 2^64 − 1 and saturates
 /// "18446744073709551616", so two different seeds would fly the same episode.

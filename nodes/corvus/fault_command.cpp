@@ -12,6 +12,7 @@
 
 #include "corvus/msg/fault.h"
 #include "nodes/corvus/commands.hpp"
+#include "nodes/dds/tool_names.hpp"
 #include "nodes/corvus/inject_support.hpp"
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
@@ -56,7 +57,7 @@ int inject(const FaultOptions& o) {
   f.reason() = o.reason.c_str();
 
   const int readers = publish_confirmed(dds::topics::fault_thruster, f, f.fault_id(),
-                                        {"fault inject", "corvus-fault", "fault",
+                                        {"fault inject", dds::tool_names::fault.data(), "fault",
                                          "a low_thrust graph", o.domain_id, o.wait_s,
                                          o.min_readers});
   if (readers < 0) return 1;

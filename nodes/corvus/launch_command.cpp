@@ -15,6 +15,7 @@
 #include "nodes/corvus/commands.hpp"
 #include "nodes/launch/launch_file.hpp"
 #include "nodes/launch/launch_report.hpp"
+#include "nodes/launch/security_roles.hpp"
 #include "nodes/launch/signal_pipe.hpp"
 #include "nodes/launch/supervisor.hpp"
 #include "policy/launch_checks.hpp"
@@ -29,10 +30,12 @@ struct LaunchCliOptions {
   std::string summary;
   std::string record;
   std::string record_storage = "sqlite3";
+  std::string security;
   double pace = 0.0;
   double sigint_grace = 0.0;
   double sigterm_grace = 0.0;
   bool print = false;
+  CLI::Option* security_option = nullptr;
   CLI::Option* pace_option = nullptr;
   CLI::Option* sigint_option = nullptr;
   CLI::Option* sigterm_option = nullptr;
@@ -48,6 +51,7 @@ launch::LaunchOptions launch_options(const LaunchCliOptions& cli) {
   o.summary_path = cli.summary;
   o.record_dir = cli.record;
   o.record_storage = cli.record_storage;
+  if (cli.security_option->count() > 0) o.security_dir = cli.security;
   if (cli.pace_option->count() > 0) o.pace = cli.pace;
   if (cli.sigint_option->count() > 0) o.sigint_grace_s = cli.sigint_grace;
   if (cli.sigterm_option->count() > 0) o.sigterm_grace_s = cli.sigterm_grace;
@@ -76,6 +80,10 @@ Command add_launch_command(CLI::App& app) {
                   "The storage of --record's bag: sqlite3 or mcap (`bag record -s`)")
       ->check(CLI::IsMember({"sqlite3", "mcap"}))
       ->capture_default_str();
+  opts->security_option =
+      cmd->add_option("--security", opts->security,
+                      "DDS Security for every node from the keystore DIR (made on first use; "
+                      "\"\" turns the file's off)");
   opts->pace_option =
       cmd->add_option("--pace", opts->pace, "Run the sim paced at RATE x wall clock")
           ->check(finite_range(1e-9, 1e12));
@@ -110,6 +118,18 @@ Command add_launch_command(CLI::App& app) {
     so.domain_id = desc.domain_id;
     so.monitor_heartbeats = true;
     so.profile = desc.profile;
+    so.security_dir = desc.security_dir;
+    if (!desc.security_dir.empty()) {
+      bool created = false;
+      try {
+        launch::prepare_launch_security(desc, created);
+      } catch (const std::exception& e) {
+        note(std::string("FAILED: DDS Security: ") + e.what() + "; nothing was started");
+        return 2;
+      }
+      note(std::string(created ? "created the DDS Security keystore " : "DDS Security from ") +
+           desc.security_dir);
+    }
     const launch::FileStamp summary_before =
         desc.summary_path.empty() ? launch::FileStamp{} : launch::file_stamp(desc.summary_path);
     const std::string started = launch::utc_now_iso8601();

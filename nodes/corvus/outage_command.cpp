@@ -18,6 +18,7 @@
 
 #include "corvus/msg/ground.h"
 #include "nodes/corvus/commands.hpp"
+#include "nodes/dds/tool_names.hpp"
 #include "nodes/corvus/inject_support.hpp"
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
@@ -111,7 +112,7 @@ int inject(const OutageOptions& o) {
   };
   const int readers = publish_confirmed(
       dds::topics::ground_outage, out, out.outage_id(),
-      {"outage inject", "corvus-outage", "outage", "a graph", o.domain_id, o.wait_s, o.min_readers},
+      {"outage inject", dds::tool_names::outage.data(), "outage", "a graph", o.domain_id, o.wait_s, o.min_readers},
       applied);
   if (readers < 0) return 1;
   char end[48] = "until further notice";

@@ -11,6 +11,13 @@
 //
 // Domain id: ParticipantOptions::domain_id, else CORVUS_DOMAIN_ID, else 0.
 //
+// DDS Security (DESIGN.md, "Security"): on when ParticipantOptions::security_dir, else the
+// CORVUS_DDS_SECURITY environment variable, names a keystore (nodes/security/keystore.hpp). The
+// participant then authenticates with the enclave named after it (or ParticipantOptions::enclave)
+// by PKI-DH, is held to that enclave's permissions by Access-Permissions, and encrypts with
+// AES-GCM-GMAC as the keystore's governance asks. Its files are checked before Fast DDS sees them:
+// a missing, expired or wrongly signed one refuses the participant with one line naming the file.
+//
 // The participant owns one Publisher and one Subscriber and the topics its endpoints use. Its
 // destructor deletes every contained entity, then the participant. Writers and readers
 // (typed_endpoint.hpp) should be destroyed first; one that outlives its participant is inert.
@@ -25,6 +32,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
@@ -92,7 +100,34 @@ struct ParticipantOptions {
   Transports transports = Transports::loopback_default;
   /// Called on a Fast DDS thread for each discovery event of another participant.
   std::function<void(const DiscoveredParticipant&)> on_participant;
+  /// The DDS Security keystore; else CORVUS_DDS_SECURITY; empty: no security.
+  std::string security_dir;
+  /// The enclave of the keystore this participant authenticates as; empty: its name.
+  std::string enclave;
+  /// The signed grant it is held to; else CORVUS_DDS_PERMISSIONS; empty: the enclave's
+  /// permissions.p7s (`corvus launch` names the grant of the scenario a node flies).
+  std::string permissions;
 };
+
+/// The keystore a participant of this process would use: `explicit_dir`, else CORVUS_DDS_SECURITY,
+/// else empty (no security).
+std::string resolve_security_dir(const std::string& explicit_dir);
+
+/// The grant a participant of this process would be held to: `explicit_path`, else
+/// CORVUS_DDS_PERMISSIONS, else empty (its enclave's permissions.p7s).
+std::string resolve_permissions(const std::string& explicit_path);
+
+/// The Fast DDS properties that turn on the builtin security plugins for the enclave `enclave` of
+/// keystore `dir` (file:// URIs of its CAs, certificate, key, governance and permissions: the
+/// `permissions` file, or the enclave's own when empty).
+std::vector<std::pair<std::string, std::string>> security_properties(
+    const std::string& dir, const std::string& enclave, const std::string& permissions = {});
+
+/// Without creating a participant: with security on (see resolve_security_dir), checks every
+/// file of the enclave `enclave` (and its grant, see resolve_permissions). Throws DdsError with
+/// one line naming the file.
+void check_security(const std::string& explicit_dir, const std::string& enclave,
+                    const std::string& explicit_permissions = {});
 
 /// Domain id from the option, CORVUS_DOMAIN_ID or 0. Throws DdsError naming the bad value.
 int resolve_domain_id(std::optional<int> explicit_id);
@@ -153,6 +188,7 @@ class ParticipantCore {
   const std::string& name() const { return options_.name; }
   int domain_id() const { return domain_id_; }
   const std::string& profile_source() const { return profile_source_; }
+  const std::string& security_dir() const { return security_dir_; }
 
  private:
   class Listener : public eprosima::fastdds::dds::DomainParticipantListener {
@@ -169,6 +205,7 @@ class ParticipantCore {
   ParticipantOptions options_;
   int domain_id_ = 0;
   std::string profile_source_;
+  std::string security_dir_;
   std::shared_ptr<eprosima::fastdds::dds::DomainParticipantFactory> factory_;
   Listener listener_;
   std::mutex mutex_;
@@ -195,6 +232,8 @@ class Participant {
   int domain_id() const { return core_->domain_id(); }
   /// "embedded:corvus_loopback.xml" or the path of the file the profile came from.
   const std::string& profile_source() const { return core_->profile_source(); }
+  /// The keystore the participant authenticates from; empty without security.
+  const std::string& security_dir() const { return core_->security_dir(); }
 
   /// The underlying Fast DDS participant (for queries; do not delete it).
   eprosima::fastdds::dds::DomainParticipant& native() { return core_->native(); }

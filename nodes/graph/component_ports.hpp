@@ -255,6 +255,7 @@ int run_scenario_component(std::string_view kind, int argc, char** argv, Run run
         // The component was built from its parameters and files; the profile loads without a
         // participant (nothing joins DDS).
         dds::check_profile(args.profile);
+        dds::check_security({}, args.name);
         code = 0;
         return;
       }

@@ -16,6 +16,7 @@
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/topics.hpp"
 #include "nodes/launch/node_schema.hpp"
+#include "nodes/security/keystore.hpp"
 #include "sim/config/yaml_config.hpp"
 #include "sim/scenarios/earth_imaging_scenario.hpp"
 #include "sim/scenarios/topology.hpp"
@@ -211,6 +212,21 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
       if (!fs::is_regular_file(p, ec)) root.fail("profile", "no such file: " + p.string());
       out.profile = p.string();
     }
+  }
+
+  if (options.security_dir) {
+    if (!options.security_dir->empty())
+      out.security_dir = absolute_normal(*options.security_dir, fs::current_path()).string();
+    if (root.has("security")) (void)root.string("security");
+  } else if (root.has("security")) {
+    const std::string dir = root.string("security");
+    if (!dir.empty()) out.security_dir = absolute_normal(dir, base).string();
+  }
+  if (!out.security_dir.empty()) {
+    std::error_code ec;
+    if (fs::exists(out.security_dir, ec) && !fs::is_directory(out.security_dir, ec))
+      throw ConfigError((options.security_dir ? std::string("--security") : out.file + ": security") +
+                        ": " + out.security_dir + " is not a directory");
   }
 
   if (root.has("shutdown")) {
@@ -409,6 +425,7 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
         throw ConfigError(out.file + ": " + where + ": " + err.what());
       }
     }
+    if (values.has("scenario")) spec.scenario = values.text("scenario");
     for (const ParamSpec& p : e.kind->parameters) taken_keys.insert(std::string(p.name));
     if (e.kind->name == "sim" && values.has("summary")) out.summary_path = values.text("summary");
     node.finish();
@@ -457,6 +474,13 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
     n.environment.push_back("CORVUS_DOMAIN_ID=" + std::to_string(out.domain_id));
     n.environment.push_back("CORVUS_NODE_NAME=" + n.name);
     if (!out.profile.empty()) n.environment.push_back("CORVUS_DDS_PROFILE=" + out.profile);
+    if (!out.security_dir.empty()) {
+      n.environment.push_back("CORVUS_DDS_SECURITY=" + out.security_dir);
+      if (n.checkable)
+        n.environment.push_back(
+            "CORVUS_DDS_PERMISSIONS=" +
+            security::KeystorePaths(out.security_dir).permissions(n.name, n.scenario).string());
+    }
   }
   out.resolved_yaml = doc.dump();
   return out;

@@ -5,6 +5,7 @@
 //   launch: earth_imaging            # name of the launch (letters, digits, '_', '-')
 //   domain_id: 42                    # optional; else CORVUS_DOMAIN_ID; else 0
 //   profile: ""                      # optional DDS participant profile (XML); "" = the default
+//   security: keystore               # optional DDS Security keystore (made on first use); "" = off
 //   shutdown: {sigint_grace_s: 5, sigterm_grace_s: 3}   # optional stop escalation
 //   parameters: {scenario: earth_imaging}   # optional, for every node whose kind takes the key
 //   nodes:                           # started in this order; the key is the node's name
@@ -40,6 +41,7 @@ namespace corvus::launch {
 struct NodeSpec {
   std::string name;
   std::string kind;
+  std::string scenario;  ///< the corvus node's `scenario` parameter; empty if it has none
   std::vector<std::string> argv;         ///< argv[0] is the absolute path of the program
   std::vector<std::string> environment;  ///< "KEY=value" entries set on top of the launcher's
   bool respawn = false;
@@ -59,6 +61,10 @@ struct LaunchDescription {
   std::string file;  ///< absolute path of the launch file
   int domain_id = 0;
   std::string profile;  ///< absolute path, empty for the default profile
+  /// The DDS Security keystore (absolute), empty without security: every node gets
+  /// CORVUS_DDS_SECURITY, a corvus node also CORVUS_DDS_PERMISSIONS, the grant of its scenario
+  /// (nodes/launch/security_roles.hpp makes them).
+  std::string security_dir;
   double sigint_grace_s = 5.0;
   double sigterm_grace_s = 3.0;
   std::string summary_path;  ///< the sim node's `summary` (absolute), empty if none
@@ -86,6 +92,8 @@ class ScenarioParameterError : public config::ConfigError {
 
 struct LaunchOptions {
   std::vector<std::string> sets;  ///< --set key.path=value
+  /// --security DIR (relative: to the working directory): overrides the file's `security`.
+  std::optional<std::string> security_dir;
   std::string summary_path;       ///< --summary (relative: to the working directory)
   std::string record_dir;         ///< --record: adds node `record`, `corvus bag record -a -o DIR`
   std::string record_storage = "sqlite3";  ///< --record-storage: its `bag record -s`

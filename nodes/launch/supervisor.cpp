@@ -15,6 +15,7 @@
 
 #include "nodes/dds/participant.hpp"
 #include "nodes/dds/shm_cleanup.hpp"
+#include "nodes/dds/tool_names.hpp"
 
 extern char** environ;
 
@@ -469,9 +470,10 @@ void Supervisor::start_heartbeat_monitor() {
   set_nonblocking(health_pipe_->read.get());
   set_nonblocking(health_pipe_->write.get());
   dds::ParticipantOptions po;
-  po.name = "launch_monitor";
+  po.name = std::string(dds::tool_names::launch_monitor);
   po.domain_id = options_.domain_id;
   po.profile_path = options_.profile;
+  po.security_dir = options_.security_dir;
   monitor_participant_ = std::make_unique<dds::Participant>(po);
   dds::HeartbeatMonitorOptions mo;
   const int wake_fd = health_pipe_->write.get();

@@ -61,6 +61,7 @@ struct SupervisorOptions {
   /// is alive but hung is reported live, recorded, and restarted if its on_hang says so.
   bool monitor_heartbeats = false;
   std::string profile;  ///< the DDS profile of that participant (empty: the default)
+  std::string security_dir;  ///< its DDS Security keystore (empty: none)
 };
 
 /// One run of a node (one process).

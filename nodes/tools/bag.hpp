@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "nodes/tools/topic_tools.hpp"
+#include "nodes/dds/tool_names.hpp"
 
 namespace corvus::tools {
 
@@ -52,7 +53,7 @@ struct RecordOptions {
   std::chrono::milliseconds commit_interval{200};
   std::int32_t depth = 100;  ///< reader history
   std::ostream* log = nullptr;
-  std::string node_name = "corvus_bag_record";
+  std::string node_name{dds::tool_names::bag_record};
 };
 
 struct BagTopic {
@@ -101,7 +102,7 @@ struct PlayOptions {
   /// After the last message: wait up to this long for reliable readers to acknowledge it.
   std::chrono::milliseconds wait_for_acks{2000};
   std::ostream* log = nullptr;
-  std::string node_name = "corvus_bag_play";
+  std::string node_name{dds::tool_names::bag_play};
 };
 
 struct PlaySummary {

@@ -25,6 +25,7 @@
 #include <vector>
 
 #include "nodes/tools/topic_tools.hpp"
+#include "nodes/dds/tool_names.hpp"
 
 namespace corvus::tools {
 
@@ -34,7 +35,7 @@ struct BridgeOptions {
   int port = 8765;                          ///< 0: any free port (reported to on_listening)
   std::vector<std::string> publish_topics;  ///< topics clients may publish to
   std::ostream* log = nullptr;
-  std::string node_name = "corvus_bridge";
+  std::string node_name{dds::tool_names::bridge};
   /// Called once the server listens, with its port.
   std::function<void(int port)> on_listening;
 };

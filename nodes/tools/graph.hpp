@@ -24,6 +24,7 @@
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
 
 #include "nodes/dds/participant.hpp"
+#include "nodes/dds/tool_names.hpp"
 #include "nodes/dds/qos.hpp"
 
 namespace corvus::tools {
@@ -57,7 +58,7 @@ struct TopicSummary {
 class Graph {
  public:
   /// Throws dds::DdsError / ToolError with one line if the participant cannot be created.
-  explicit Graph(std::optional<int> domain_id, std::string node_name = "corvus_cli");
+  explicit Graph(std::optional<int> domain_id, std::string node_name = std::string(dds::tool_names::graph));
   ~Graph();
   Graph(const Graph&) = delete;
   Graph& operator=(const Graph&) = delete;

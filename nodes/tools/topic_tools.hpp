@@ -19,6 +19,8 @@
 #include <string>
 #include <vector>
 
+#include "nodes/dds/tool_names.hpp"
+
 namespace corvus::tools {
 
 /// Polled (every 50 ms at most) by the long-running tools; true ends them cleanly.
@@ -30,7 +32,7 @@ struct DiscoveryOptions {
   /// own announcements: it may learn of a running participant only from that participant's
   /// periodic announcement (every 2 s in the loopback profile), so the default exceeds that.
   std::chrono::milliseconds spin_time{2500};
-  std::string node_name = "corvus_topic";  ///< the tool's participant name
+  std::string node_name{dds::tool_names::topic};  ///< the tool's participant name
 };
 
 struct ListOptions {
