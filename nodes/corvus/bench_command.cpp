@@ -130,6 +130,8 @@ Command add_bench_command(CLI::App& app) {
       ->capture_default_str();
   graph_cmd->add_flag("--keep-logs", graph_opts->keep_logs,
                       "Keep the temporary directory of launch logs and summaries");
+  graph_cmd->add_flag("--security", graph_opts->security,
+                      "Each lockstep run again with DDS Security on; report the cost beside it");
 
   auto small_body_opts = std::make_shared<SmallBodyBenchOptions>();
   small_body_opts->policy_file = default_small_body_policy_file();

@@ -338,6 +338,82 @@ PacedResult run_paced(const GraphBenchOptions& o, double rate, int domain_id,
 
 }  // namespace
 
+namespace {
+
+// The lockstep runs of (b): each run's figures and their medians.
+struct LockstepRuns {
+  struct Row {
+    double launch_wall_s;
+    std::optional<double> loop_wall_s;
+    std::optional<Percentiles> step_ms;
+  };
+  std::vector<Row> rows;
+  std::vector<double> launch_wall, loop_wall, step_p50, step_p99;
+  double step_max = 0.0;
+  std::string hash;
+  bool hashes_agree = true;
+  int runs_with_latency = 0;
+
+  void add(const GraphRun& run) {
+    const MissionSummary& s = run.summary;
+    rows.push_back({run.launch_wall_s, s.loop_wall_s, s.step_ms});
+    launch_wall.push_back(run.launch_wall_s);
+    if (s.loop_wall_s) loop_wall.push_back(*s.loop_wall_s);
+    if (s.step_ms) {
+      ++runs_with_latency;
+      step_p50.push_back(s.step_ms->p50);
+      step_p99.push_back(s.step_ms->p99);
+      step_max = std::max(step_max, s.step_ms->max);
+    }
+    if (hash.empty()) hash = s.trajectory_hash;
+    hashes_agree = hashes_agree && s.trajectory_hash == hash;
+  }
+
+  void print_rows() const {
+    std::printf("  %-4s %14s %14s %13s %13s %13s\n", "run", "launch wall s", "loop wall s",
+                "step p50 ms", "step p99 ms", "step max ms");
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      const Row& r = rows[i];
+      std::printf("  %-4zu %14.3f %14.4f", i + 1, r.launch_wall_s, r.loop_wall_s.value_or(NAN));
+      if (r.step_ms) {
+        std::printf(" %13.3f %13.3f %13.3f\n", r.step_ms->p50, r.step_ms->p99, r.step_ms->max);
+      } else {
+        std::printf(" %13s %13s %13s\n", "-", "-", "-");
+      }
+    }
+  }
+};
+
+// (b') the secured runs beside the plain ones: their rows, then each figure's ratio.
+void print_security_cost(const LockstepRuns& plain, const LockstepRuns& secured, int domain) {
+  std::printf("\n(b') the same runs with DDS Security on (corvus launch --security: PKI-DH, "
+              "Access-Permissions, AES-GCM-GMAC; governance ENCRYPT), each right after its plain "
+              "run (domain %d)\n",
+              domain);
+  secured.print_rows();
+  const auto ratio_line = [](const char* what, const std::vector<double>& a,
+                             const std::vector<double>& b, const char* unit, double scale) {
+    if (a.empty() || b.empty()) {
+      std::printf("    %-28s -\n", what);
+      return;
+    }
+    const double pa = median(a) * scale;
+    const double sb = median(b) * scale;
+    std::printf("    %-28s plain %10.3f %s   secured %10.3f %s   ratio %.2f (%+.1f %%)\n", what, pa,
+                unit, sb, unit, sb / pa, 100.0 * (sb / pa - 1.0));
+  };
+  std::printf("  medians over runs, secured against plain:\n");
+  ratio_line("decision step p50", plain.step_p50, secured.step_p50, "ms", 1.0);
+  ratio_line("decision step p99", plain.step_p99, secured.step_p99, "ms", 1.0);
+  ratio_line("mission loop (graph.wall_s)", plain.loop_wall, secured.loop_wall, "s ", 1.0);
+  ratio_line("whole launch (spawn to exit)", plain.launch_wall, secured.launch_wall, "s ", 1.0);
+  std::printf("  trajectory hash: plain %s, secured %s (%s)\n", plain.hash.c_str(),
+              secured.hash.c_str(),
+              secured.hashes_agree && secured.hash == plain.hash ? "same" : "DIFFERENT");
+}
+
+}  // namespace
+
 int run_graph_bench(const GraphBenchOptions& o) {
   if (!fs::exists(o.launch_file))
     throw std::runtime_error("--launch " + o.launch_file + ": no such file");
@@ -356,34 +432,22 @@ int run_graph_bench(const GraphBenchOptions& o) {
   clean_domains(d, 3);
   print_ping_pong(pp, o.round_trips, o.warmup);
 
-  // (b) the mission through the graph, lockstep.
-  struct RunRow {
-    double launch_wall_s;
-    std::optional<double> loop_wall_s;
-    std::optional<Percentiles> step_ms;
-  };
-  std::vector<RunRow> rows;
-  std::vector<double> launch_wall, loop_wall, step_p50, step_p99;
-  double step_max = 0.0;
-  std::string graph_hash;
-  bool hashes_agree = true;
-  int runs_with_latency = 0;
+  // (b) the mission through the graph, lockstep; with --security each run is followed by the same
+  // run with DDS Security on (a keystore made by the first secured launch), so both see the
+  // machine as it is at the time.
+  const std::string keystore = dir + "/keystore";
+  LockstepRuns plain;
+  LockstepRuns secured;
   for (int i = 0; i < o.runs; ++i) {
     const std::string summary = dir + "/summary_" + std::to_string(i) + ".json";
     const std::string log = dir + "/lockstep_" + std::to_string(i) + ".log";
-    const GraphRun run = run_launch({o.launch_file}, summary, d + 3, log, i, 600s);
-    const MissionSummary& s = run.summary;
-    rows.push_back({run.launch_wall_s, s.loop_wall_s, s.step_ms});
-    launch_wall.push_back(run.launch_wall_s);
-    if (s.loop_wall_s) loop_wall.push_back(*s.loop_wall_s);
-    if (s.step_ms) {
-      ++runs_with_latency;
-      step_p50.push_back(s.step_ms->p50);
-      step_p99.push_back(s.step_ms->p99);
-      step_max = std::max(step_max, s.step_ms->max);
+    plain.add(run_launch({o.launch_file}, summary, d + 3, log, i, 600s));
+    if (o.security) {
+      const std::string ssummary = dir + "/secured_summary_" + std::to_string(i) + ".json";
+      const std::string slog = dir + "/secured_lockstep_" + std::to_string(i) + ".log";
+      secured.add(
+          run_launch({o.launch_file, "--security", keystore}, ssummary, d + 3, slog, i, 600s));
     }
-    if (graph_hash.empty()) graph_hash = s.trajectory_hash;
-    hashes_agree = hashes_agree && s.trajectory_hash == graph_hash;
   }
   clean_domains(d + 3, 1);
 
@@ -409,20 +473,13 @@ int run_graph_bench(const GraphBenchOptions& o) {
   const double budget_p99_ms = 2.0 * kHops * def.one_way_us.p99 * 1e-3;
   std::printf("\n(b) earth_imaging through the graph, lockstep, %d runs (domain %d)\n", o.runs,
               d + 3);
-  std::printf("  %-4s %14s %14s %13s %13s %13s\n", "run", "launch wall s", "loop wall s",
-              "step p50 ms", "step p99 ms", "step max ms");
-  for (std::size_t i = 0; i < rows.size(); ++i) {
-    const RunRow& r = rows[i];
-    std::printf("  %-4zu %14.3f %14.4f", i + 1, r.launch_wall_s, r.loop_wall_s.value_or(NAN));
-    if (r.step_ms) {
-      std::printf(" %13.3f %13.3f %13.3f\n", r.step_ms->p50, r.step_ms->p99, r.step_ms->max);
-    } else {
-      std::printf(" %13s %13s %13s\n", "-", "-", "-");
-    }
-  }
-  if (runs_with_latency > 0) {
-    const double p50 = median(step_p50);
-    const double p99 = median(step_p99);
+  plain.print_rows();
+  const std::vector<double>& loop_wall = plain.loop_wall;
+  const std::vector<double>& launch_wall = plain.launch_wall;
+  const double step_max = plain.step_max;
+  if (plain.runs_with_latency > 0) {
+    const double p50 = median(plain.step_p50);
+    const double p99 = median(plain.step_p99);
     std::printf(
         "  decision step (sim publishes step k -> sim has /fsw/config k), median over runs:\n"
         "    p50 %.3f ms   p99 %.3f ms   max %.3f ms (largest of the runs)\n",
@@ -453,9 +510,13 @@ int run_graph_bench(const GraphBenchOptions& o) {
   const double launch_s = median(launch_wall);
   std::printf("  graph whole launch (spawn to exit): median %.3f s   ratio %.1f x in process\n",
               launch_s, launch_s / in_s);
-  const bool parity = hashes_agree && graph_hash == hex_hash(in_process_hash);
+  const std::string& graph_hash = plain.hash;
+  const bool parity = plain.hashes_agree && graph_hash == hex_hash(in_process_hash) &&
+                      (!o.security || (secured.hashes_agree && secured.hash == graph_hash));
   std::printf("  trajectory hash: graph %s, in process %s (%s)\n", graph_hash.c_str(),
-              hex_hash(in_process_hash).c_str(), parity ? "same" : "DIFFERENT");
+              hex_hash(in_process_hash).c_str(),
+              plain.hashes_agree && graph_hash == hex_hash(in_process_hash) ? "same" : "DIFFERENT");
+  if (o.security) print_security_cost(plain, secured, d + 3);
   std::fflush(stdout);
 
   // (d) paced jitter of /sim/clock.

@@ -62,6 +62,8 @@ struct GraphBenchOptions {
   double paced_seconds = 20.0;  ///< wall time of each paced run
   std::vector<double> paced_rates = {1.0, 10.0};
   bool keep_logs = false;  ///< keep the temporary directory (launch logs, summaries)
+  /// Each lockstep run again with DDS Security on, reported beside the plain one (b').
+  bool security = false;
 };
 
 /// Runs (a)..(d) of `corvus bench graph` and prints the figures; returns the exit code.
