@@ -97,6 +97,12 @@ outage inject --station all --wait 0|--start||real|-1 1.1e9
 outage inject --station all --start 0 --wait 0|--duration||real|0 -1 1.1e9
 outage inject --station all --start 0 --wait 0|--id||int|-1 4294967296
 outage inject --station all --start 0 --wait 0|--domain-id||int|-1 233
+security create-keystore $tmp/out/ks|--days||int|0 36501
+security create-keystore $tmp/out/ks|--domain-min||int|-1 233
+security create-keystore $tmp/out/ks|--domain-max||int|-1 233
+security create-enclave $tmp/out/ks sim --scenario earth_imaging|--days||int|0 36501
+security create-enclave $tmp/out/ks sim --scenario earth_imaging|--domain-min||int|-1 233
+security create-enclave $tmp/out/ks sim --scenario earth_imaging|--domain-max||int|-1 233
 outage inject --station all --start 0|--wait||real|-1 3600.1
 outage inject --station all --start 0 --wait 0|--min-readers||int|-1 1001
 topic list|--domain-id||int|-1 233

@@ -142,11 +142,11 @@ TEST(DdsSecurity, UnauthenticatedParticipantDiscoversNothingAndReachesNoNode) {
   ctest::ChildProcess launch({ctest::corvus_exe(), "launch", kEarth, "--security",
                               keystore.string(), "--pace", "900", "--summary", summary.string()},
                              env_on(kUnauthenticatedDomain), stdio, 10s);
-  // The launcher makes the keystore (first use) before it starts a node.
+  // The launcher makes the keystore (first use) and the tools' enclaves before it starts a node.
   const auto until = ctest::SteadyClock::now() + 30s;
-  while (!sec::is_keystore(keystore) && ctest::SteadyClock::now() < until)
+  while (sec::enclave_problem(keystore, "corvus_topic") && ctest::SteadyClock::now() < until)
     std::this_thread::sleep_for(50ms);
-  ASSERT_TRUE(sec::is_keystore(keystore)) << launch.out();
+  ASSERT_EQ(sec::enclave_problem(keystore, "corvus_topic"), std::nullopt) << launch.out();
 
   // The intruder: the project's own loopback profile, no security.
   std::atomic<int> intruder_participants{0};
