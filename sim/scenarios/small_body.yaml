@@ -23,6 +23,25 @@ episode:
                                 # 0.23 deg (1 m of surface) in 10 s, far below the 40-m map-point
                                 # spacing, so no point's access is missed. A whole multiple of
                                 # control_step_s
+  integration: fast             # fast: per control step, the state eq. 7 acts on (truth or the
+                                # estimate) advances by the held acceleration f(x_k) + u_k (exact for
+                                # the zero-order hold but for the change of f inside one control
+                                # step, < 1e-7 m/s^2); the truth flown on an estimate is that state
+                                # plus e = x - x_hat, RK4 per science step (e is slow: gravity
+                                # gradient and Coriolis on metres); the attitude is integrated at
+                                # dynamics_step_s while it slews and is quasi-static once settled
+                                # (small_body_sim.hpp), with power, link and science checks per
+                                # science step (per control step near the shadow).
+                                # reference: RK4 of everything at dynamics_step_s, the fine-step
+                                # reference the fast integration is tested against
+                                # (small_body_integration_test)
+  settle_attitude_error: 1.0e-4 # chosen: the attitude counts as settled when it is within this MRP
+                                # (0.023 deg) of the quasi-static one and its rate within
+  settle_rate_error_rad_s: 1.0e-5  # this (left to decay with the loop's slow pole, ~17 s, a rate
+                                # error of 1e-5 rad/s turns the body by ~2e-4 rad more); what is
+                                # dropped then (it would decay within ~60 s anyway) is 1e-3 of the
+                                # imaging tolerance (0.1) and 1e-4 of the 5-deg downlink and
+                                # 22.5-deg map cones
 
 asteroid:                       # Table 6 ("based on Bennu")
   semi_major_axis_au: 1.1259

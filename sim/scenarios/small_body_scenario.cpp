@@ -79,6 +79,11 @@ SmallBodyScenario parse_small_body_scenario(const config::Document& doc) {
     ep.fail("control_step_s", "must be a whole multiple of dynamics_step_s");
   if (!whole_multiple(s.science_step_s, s.control_step_s))
     ep.fail("science_step_s", "must be a whole multiple of control_step_s");
+  s.integration = ep.choice("integration", {"fast", "reference"}) == "fast"
+                      ? SmallBodyIntegration::fast
+                      : SmallBodyIntegration::reference;
+  s.settle_attitude_error = ep.number("settle_attitude_error", 1e-9, 0.1);
+  s.settle_rate_error_rad_s = ep.number("settle_rate_error_rad_s", 1e-12, 1e-2);
   ep.finish();
 
   // Asteroid, Table 6.

@@ -33,6 +33,12 @@ enum class WheelTorqueSaturation {
   per_wheel,       ///< each wheel clipped on its own (Basilisk's rwStateEffector alone)
 };
 
+/// How a decision step is integrated (`episode.integration`, small_body_sim.hpp).
+enum class SmallBodyIntegration {
+  fast,  ///< exact zero-order-hold recursion of eq. 7's loop, attitude quasi-static when settled
+  reference,  ///< RK4 of everything at dynamics_step_s (the fine-step reference)
+};
+
 /// What the measurement at each decision boundary carries (`observation`).
 enum class SmallBodyObservation {
   truth,  ///< the true Hill state (the paper's nominal observation, Table 7)
@@ -48,6 +54,9 @@ struct SmallBodyScenario {
   double dynamics_step_s = 0.0;
   double control_step_s = 0.0;
   double science_step_s = 0.0;
+  SmallBodyIntegration integration = SmallBodyIntegration::fast;
+  double settle_attitude_error = 0.0;    ///< |σ| from the quasi-static attitude to call it settled
+  double settle_rate_error_rad_s = 0.0;  ///< |ω − ω_qs| to call it settled, rad/s
 
   // Asteroid (Table 6) and environment (Sec. II.C). dynamics holds μ_ast, ρ, P0, A_sc and M_sc.
   small_body::AsteroidOrbitElements asteroid_orbit;

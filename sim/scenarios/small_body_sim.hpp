@@ -191,6 +191,83 @@ class SmallBodySim {
   std::uint64_t trajectory_hash() const { return hash_.value(); }
 
  private:
+  // F, Ḟ, F̈ and d of the Hill frame inside one decision step: the quadratic (Lagrange)
+  // interpolation of their exact values (Kepler's equation) at the start, middle and end of the
+  // step (small_body_sim.cpp).
+  class StepFrames {
+   public:
+    StepFrames(const small_body::AsteroidOrbitState& start,
+               const small_body::AsteroidOrbitState& middle,
+               const small_body::AsteroidOrbitState& end, double t0_s, double duration_s)
+        : start_(start), middle_(middle), end_(end), t0_s_(t0_s), duration_s_(duration_s) {}
+    small_body::AsteroidOrbitState at(double t_s) const;
+    const small_body::AsteroidOrbitState& end() const { return end_; }
+
+   private:
+    small_body::AsteroidOrbitState start_, middle_, end_;
+    double t0_s_, duration_s_;
+  };
+  // One decision step as advance() set it up, and what its loops carry along.
+  struct Step {
+    long controls = 0;
+    SimTimeNs t0_ns = 0;
+    StepFrames frames;
+    const small_body::WaypointController* controller = nullptr;
+    bool use_estimate = false;
+    bool mapper_on = false;
+    bool imaging = false;
+    bool transmitter = false;
+    bool needs_earth = false;
+    bool rigid = true;
+    small_body::PointingReference pointing = small_body::PointingReference::sun;
+    double cos_pointing_tolerance = 1.0;
+    small_body::StationMask visible = 0;
+    small_body::PowerLoads base_loads;
+    small_body::HillState fsw = small_body::HillState::Zero();
+    small_body::HillJacobian transition = small_body::HillJacobian::Identity();
+    small_body::HillJacobian jacobian_start = small_body::HillJacobian::Zero();
+    double min_range = 0.0;
+    double link_s = 0.0;  // link time not yet downlinked
+  };
+  // The attitude that tracks a slowly turning reference once the slew has died out (fast
+  // integration; small_body_sim.cpp): the lag σ_BR = −([I_RW] ω̇ + P ω + ω × H)/K of MRP feedback
+  // with zero reference rates, ω the reference's own rate, the wheels from the conserved H_N.
+  struct QuasiStatic {
+    AttitudeState attitude;
+    Eigen::Vector3d wheel_torque = Eigen::Vector3d::Zero();
+    double lag = 0.0;  // |σ_BR|
+  };
+  // The reference's angular velocity and its rate from its last attitudes (fast integration).
+  class ReferenceRate {
+   public:
+    void reset() { count_ = 0; }
+    void add(double t_s, const Eigen::Vector3d& sigma_rn);
+    // ω_R/N and its derivative at the last time added, R components (zero until known).
+    Eigen::Vector3d rate() const { return rate_; }
+    Eigen::Vector3d acceleration() const { return acceleration_; }
+    bool known() const { return count_ >= 2; }
+
+   private:
+    int count_ = 0;
+    double t_prev_s_ = 0.0, t_mid_prev_s_ = 0.0;
+    Eigen::Matrix3d rn_prev_ = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d mid_rate_prev_ = Eigen::Vector3d::Zero();
+    Eigen::Vector3d rate_ = Eigen::Vector3d::Zero();
+    Eigen::Vector3d acceleration_ = Eigen::Vector3d::Zero();
+  };
+  void fly_reference(Step& step);
+  void fly_fast(Step& step);
+  // The science step ending at ts_s (elapsed_s long): data, map and image checks, downlink,
+  // station visibility and the Earth direction. `reference_now` is the pointing reference at ts_s
+  // if the caller has it.
+  void science_step(Step& step, double ts_s, double elapsed_s,
+                    const AttitudeReference* reference_now);
+  // MRP feedback (Sec. II.L) to the reference, as wheel motor torques after their limits.
+  Eigen::Vector3d attitude_control_torque(const AttitudeReference& reference) const;
+  QuasiStatic quasi_static(const AttitudeReference& reference, const ReferenceRate& rate,
+                           const Eigen::Vector3d& momentum_n) const;
+  bool quasi_static_valid(const QuasiStatic& q) const;
+
   // What an attitude reference needs at one instant.
   struct PointingInputs {
     small_body::AsteroidOrbitState frame;

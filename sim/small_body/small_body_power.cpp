@@ -90,6 +90,27 @@ double SmallBodyPower::step_at_sun_distance(double sun_distance_m, double dt_s,
   return net_w;
 }
 
+void SmallBodyPower::apply(double generated_w, double consumed_w, double dt_s) {
+  check(dt_s >= 0.0, "dt must be >= 0");
+  check(generated_w >= 0.0 && consumed_w >= 0.0, "powers must be >= 0");
+  generated_wh_ += generated_w * dt_s / kSecondsPerHour;
+  consumed_wh_ += consumed_w * dt_s / kSecondsPerHour;
+  battery_.apply_net_power(generated_w - consumed_w, dt_s);
+}
+
+bool SmallBodyPower::certainly_sunlit(const Eigen::Vector3d& r, double reach_m) const {
+  // The sun is at −d ô1: the shadow lies at x > 0. On the sunlit side of the terminator plane
+  // (x < 0 by more than the reach) the Sun's disk is at more than 90° from the body's centre, while
+  // the body's apparent radius is below 90° outside it.
+  const double radius = parameters_.body_radius_m;
+  if (r.x() < -reach_m && r.norm() > radius + reach_m + 1.0) return true;
+  // Elsewhere the disks are apart (c ≥ a + b) when sin c ≥ sin b + a, i.e. when the distance ρ from
+  // the sun line is at least R + a |r| (sin c = ρ/|r|, sin b = R/|r|); a ≤ 0.01 bounds the Sun's
+  // apparent radius, 1 m covers the Sun's parallax (|r|/d ≈ 4e-9).
+  const double lateral = std::hypot(r.y(), r.z());
+  return lateral - reach_m > radius + 0.01 * (r.norm() + reach_m) + 1.0;
+}
+
 void SmallBodyPower::reset(double charge_wh) {
   check(charge_wh >= 0.0 && charge_wh <= parameters_.battery_capacity_wh,
         "charge must be in [0, capacity]");

@@ -79,6 +79,20 @@ class SmallBodyPower {
                               const Eigen::Vector3d& sc_position_hill_m,
                               const Eigen::Vector3d& panel_normal_hill, const PowerLoads& loads);
 
+  /// Applies a generated and a consumed power (W) held for dt_s, as step() does once it has them
+  /// (the fast integration averages them over a science step, small_body_sim.hpp). Throws
+  /// std::invalid_argument for a negative dt or power.
+  void apply(double generated_w, double consumed_w, double dt_s);
+  /// Panel output at a sun distance d (step_at_sun_distance's), W.
+  double solar_power_at_sun_distance_w(double sun_distance_m,
+                                       const Eigen::Vector3d& sc_position_hill_m,
+                                       const Eigen::Vector3d& panel_normal_hill) const;
+  /// True only where eclipse_factor is exactly 1 for every position within `reach_m` of the given
+  /// one (a cheap test that lets a caller skip the shadow near the sunlit side): the ball is on the
+  /// sun's side of the terminator plane, or farther from the sun line than R + 0.01 |r| + 1 m
+  /// (0.01 bounds the Sun's apparent radius, 0.0042 rad at the asteroid).
+  bool certainly_sunlit(const Eigen::Vector3d& sc_position_hill_m, double reach_m) const;
+
   const Battery& battery() const { return battery_; }
   /// z of eq. 19 (normalised charge) and its failure z == 0.
   double charge_fraction() const { return battery_.charge_fraction(); }
@@ -91,10 +105,6 @@ class SmallBodyPower {
   void reset(double charge_wh);
 
  private:
-  double solar_power_at_sun_distance_w(double sun_distance_m,
-                                       const Eigen::Vector3d& sc_position_hill_m,
-                                       const Eigen::Vector3d& panel_normal_hill) const;
-
   AsteroidOrbit orbit_;
   SmallBodyPowerParameters parameters_;
   Battery battery_;

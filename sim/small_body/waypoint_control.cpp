@@ -38,6 +38,17 @@ Eigen::Vector3d WaypointController::command(const AsteroidOrbitState& frame,
          parameters_.position_gain_s2 * dx1 - parameters_.velocity_gain_s * dx2;
 }
 
+Eigen::Vector3d WaypointController::command_from(const HillState& x,
+                                                 const Eigen::Vector3d& natural_x,
+                                                 const Eigen::Vector3d& natural_reference) const {
+  Eigen::Vector3d dx1 = x.head<3>() - reference_.head<3>();
+  Eigen::Vector3d dx2 = x.tail<3>() - reference_.tail<3>();
+  dx1 = dead_zone(dx1, parameters_.position_dead_band_m);
+  dx2 = dead_zone(dx2, parameters_.velocity_dead_band_m_s);
+  return -(natural_x - natural_reference) - parameters_.position_gain_s2 * dx1 -
+         parameters_.velocity_gain_s * dx2;
+}
+
 void WaypointController::record(const Eigen::Vector3d& control_m_s2, double dt_s) {
   delta_v_used_m_s_ += control_m_s2.norm() * dt_s;
 }

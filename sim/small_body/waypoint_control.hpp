@@ -56,6 +56,11 @@ class WaypointController {
     return command(dynamics_.frame(t_s), x);
   }
 
+  /// Eq. 7 from f(x) and f(x_ref) already evaluated at the same frame (the fast integration needs
+  /// f(x) for the acceleration it holds, f + u, too).
+  Eigen::Vector3d command_from(const HillState& x, const Eigen::Vector3d& natural_x,
+                               const Eigen::Vector3d& natural_reference) const;
+
   /// Accounts a control acceleration held for dt_s: ΔV += |u| dt.
   void record(const Eigen::Vector3d& control_m_s2, double dt_s);
   double delta_v_used_m_s() const { return delta_v_used_m_s_; }
