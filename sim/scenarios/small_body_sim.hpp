@@ -6,7 +6,11 @@
 // the Table 2 navigation measurement at each decision boundary. It applies one flight-software
 // configuration (sim/small_body_configuration.hpp) and integrates one decision step at a time.
 //
-// Loops inside a step (nested, integer counts; the scenario's `episode` section):
+// Loops inside a step (nested, integer counts; the scenario's `episode` section), as the fine-step
+// reference (`episode.integration: reference`) flies them; the default fast integration keeps the
+// control and science steps but replaces the RK4s where that does not change the result
+// (small_body_sim.cpp fly_fast: the held acceleration per control step, the attitude quasi-static
+// once settled):
 //  - dynamics step (1 s): RK4 of eq. 1 with the control held, and of the hub + wheels;
 //  - control step (1 s): eq. 7 from the flight software's state (truth or its estimate), the
 //    attitude reference, MRP feedback and wheel torques, power, link time — all zero-order hold;
