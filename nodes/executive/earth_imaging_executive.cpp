@@ -16,6 +16,15 @@ void EarthImagingExecutive::reset(std::uint64_t episode_seed) {
   previous_mode_ = -1;
 }
 
+void EarthImagingExecutive::adopt_flown_state(int previous_mode, double time_since_image_a_s,
+                                              double time_since_image_b_s) {
+  if (previous_mode < -1 || previous_mode >= imaging_mode_count)
+    throw std::out_of_range("earth_imaging executive: previous mode " +
+                            std::to_string(previous_mode) + " is not in -1..3");
+  previous_mode_ = previous_mode;
+  fsm_.reset(time_since_image_a_s, time_since_image_b_s);
+}
+
 ExecutiveStep EarthImagingExecutive::step(int commanded_mode, bool target_in_view) {
   if (commanded_mode < 0 || commanded_mode >= imaging_mode_count)
     throw std::out_of_range("earth_imaging executive: mode " + std::to_string(commanded_mode) +

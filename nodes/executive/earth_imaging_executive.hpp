@@ -42,11 +42,18 @@ class EarthImagingExecutive {
 
   /// Decision step: `target_in_view` is whether the step starts inside the viewing cone.
   ExecutiveStep step(int commanded_mode, bool target_in_view);
+  /// Takes what the spacecraft flew as its state before a step: the mode of the step before
+  /// (-1: none) and the imaging FSM's counters T_A, T_B. In one process they are the executive's
+  /// own; through the graph the sim reports them (/sim/science), so steps the executive never saw
+  /// (a link cut, the sim's watchdog flying its safe configuration) leave no stale state.
+  void adopt_flown_state(int previous_mode, double time_since_image_a_s,
+                         double time_since_image_b_s);
 
   /// The configuration flown when commands stop arriving (the declared safe mode).
   FswConfiguration safe_configuration() const { return modes_.configure_safe(); }
 
   const ImagingFsm& fsm() const { return fsm_; }
+  int previous_mode() const { return previous_mode_; }
   const EarthImagingExecutiveParams& params() const { return params_; }
 
  private:

@@ -88,6 +88,15 @@ graph::StepOutcome EarthImagingExecutiveComponent::step(std::int64_t k, const In
   }
   const bool in_access = science.target().in_access();
   const int commanded = command != nullptr ? command->mode() : static_cast<int>(safe_mode_);
+  // The step starts from what the sim flew (equal to the executive's own record whenever every
+  // configuration was flown; not after steps flown without one).
+  const int own_previous = exec_.previous_mode();
+  exec_.adopt_flown_state(science.previous_mode(), science.time_since_capture_s()[0],
+                          science.time_since_capture_s()[1]);
+  if (own_previous >= 0 && own_previous != science.previous_mode())
+    log.info("step " + std::to_string(k) + " starts from mode " +
+             std::to_string(science.previous_mode()) + " as the sim flew it, not " +
+             std::to_string(own_previous));
   const ExecutiveStep ex = exec_.step(commanded, in_access);
   msg::FswConfig& config = graph::outbox<msg::FswConfig>(out).msg;
   graph::fill_config(ex, exec_.fsm(), in_access,

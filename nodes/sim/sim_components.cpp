@@ -71,7 +71,7 @@ void EarthImagingSimComponent::fill_boundary(SimBoundary& out, bool episode_done
   if (episode_done) return;
   graph::fill_measurement(tm, meas.msg);
   graph::fill_resources(tm, res.msg);
-  graph::fill_science(tm, scenario_, t_a_, t_b_, last_reward_, sci.msg);
+  graph::fill_science(tm, scenario_, t_a_, t_b_, previous_mode_, last_reward_, sci.msg);
 }
 
 std::optional<std::string> EarthImagingSimComponent::check_step(const msg::FswConfig& m) const {
@@ -111,7 +111,8 @@ std::optional<std::string> EarthImagingSimComponent::check_step(const msg::FswCo
       r.time_since_capture_s()[0] != fsm.time_since_image_a_s() ||
       r.time_since_capture_s()[1] != fsm.time_since_image_b_s())
     return std::string(
-        "record: the images or T_A, T_B disagree with the imaging FSM (eqs 2-4) on the sim's state");
+        "record: the images or T_A, T_B disagree with the imaging FSM (eqs 2-4) on the sim's "
+        "state");
   return std::nullopt;
 }
 
@@ -189,8 +190,8 @@ void SmallBodySimComponent::fly_schedule(const msg::Schedule& schedule) {
 
 int SmallBodySimComponent::max_steps() const {
   const SmallBodyScenario& s = setup_.scenario;
-  const double shortest = std::min(
-      {s.nominal_mode_duration_s, s.map_mode_duration_s, s.navigation_mode_duration_s});
+  const double shortest =
+      std::min({s.nominal_mode_duration_s, s.map_mode_duration_s, s.navigation_mode_duration_s});
   return static_cast<int>(std::ceil(s.horizon_s / shortest)) + 1;
 }
 

@@ -59,6 +59,10 @@ std::optional<std::string> check_science(const msg::Science& m) {
     return "time_since_capture_s has " + std::to_string(m.time_since_capture_s().size()) +
            " entries, expected 2";
   if (!finite(m.time_since_capture_s())) return std::string("non-finite time_since_capture_s");
+  if (m.previous_mode() < -1 || m.previous_mode() >= executive::imaging_mode_count)
+    return "previous_mode " + std::to_string(m.previous_mode()) + " is not -1 or a mode 0..3";
+  if (m.header().step() > 0 && m.previous_mode() < 0)
+    return std::string("previous_mode is -1 after step 0");
   return std::nullopt;
 }
 
@@ -144,7 +148,7 @@ void fill_resources(const sim::EarthImagingTelemetry& tm, msg::Resources& m) {
 }
 
 void fill_science(const sim::EarthImagingTelemetry& tm, const sim::EarthImagingScenario& s,
-                  double t_a, double t_b, double reward, msg::Science& m) {
+                  double t_a, double t_b, int previous_mode, double reward, msg::Science& m) {
   m.header().step(tm.step);
   m.header().sim_time_ns(tm.time_ns);
   msg::TargetView& v = m.target();
@@ -160,6 +164,7 @@ void fill_science(const sim::EarthImagingTelemetry& tm, const sim::EarthImagingS
   executive::ImagingFsm fsm({s.image_a_interval_s, s.image_b_interval_s});
   fsm.reset(t_a, t_b);
   m.preferred_mode_mask(fsm.preferred().mask);
+  m.previous_mode(static_cast<std::int16_t>(previous_mode));
   m.reward(reward);
 }
 

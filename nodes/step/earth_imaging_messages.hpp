@@ -38,8 +38,9 @@ std::optional<std::string> check_config(const msg::FswConfig& m);
 void fill_measurement(const sim::EarthImagingTelemetry& tm, msg::Measurement& m);
 void fill_resources(const sim::EarthImagingTelemetry& tm, msg::Resources& m);
 /// `t_a`, `t_b`: the executive's FSM counters at step k; `reward`: of the step that ended at k.
+/// `previous_mode`: the mode step k-1 flew (-1 before step 0's), as the sim flew it.
 void fill_science(const sim::EarthImagingTelemetry& tm, const sim::EarthImagingScenario& s,
-                  double t_a, double t_b, double reward, msg::Science& m);
+                  double t_a, double t_b, int previous_mode, double reward, msg::Science& m);
 void fill_truth(const sim::EarthImagingTelemetry& tm, std::uint64_t trajectory_hash, msg::Truth& m);
 
 // ---- nav: truth pass-through

@@ -44,6 +44,7 @@ void fill_low_thrust_resources(const sim::LowThrustTelemetry& tm, const LowThrus
 void fill_low_thrust_science(const sim::LowThrustTelemetry& tm, double last_reward,
                              msg::Science& m) {
   m.header().step(tm.step);
+  m.previous_mode(-1);  // earth_imaging's
   m.reward(last_reward);
 }
 

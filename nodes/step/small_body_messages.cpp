@@ -1,8 +1,8 @@
 #include "nodes/step/small_body_messages.hpp"
 
 #include <cmath>
-#include <limits>
 #include <cstdint>
+#include <limits>
 
 #include "nodes/step/message_checks.hpp"
 #include "nodes/step/step_io.hpp"
@@ -255,6 +255,7 @@ void fill_small_body_science(const sim::SmallBodyTelemetry& tm, double waypoint_
                              double reward, msg::Science& m) {
   m.header().step(tm.step);
   m.header().sim_time_ns(tm.time_ns);
+  m.previous_mode(-1);  // earth_imaging's
   msg::SmallBodyScience& s = m.small_body();
   s.waypoint(sim::small_body::waypoint_flat_index(tm.waypoint));
   s.previous_waypoint(sim::small_body::waypoint_flat_index(tm.previous_waypoint));

@@ -30,8 +30,8 @@
 #include <tuple>
 #include <type_traits>
 
-#include "corvus/msg/fsw.h"
 #include "corvus/msg/fault.h"
+#include "corvus/msg/fsw.h"
 #include "corvus/msg/ground.h"
 #include "corvus/msg/nav.h"
 #include "corvus/msg/policy.h"

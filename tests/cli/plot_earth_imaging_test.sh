@@ -26,19 +26,8 @@ done
 "$src/scripts/plot_earth_imaging" "$dir/boulder_only" "$dir/boulder_only_no_switch_failures" "$dir/out" \
   > "$dir/printed.txt"
 cat "$dir/printed.txt"
-for f in fig5_action_history fig6_boulder fig7_imaging_closeup; do
-  /usr/bin/python3 - "$dir/out/$f.png" <<'PY'
-import os, sys
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.image as image
-a = image.imread(sys.argv[1])
-assert a.ndim == 3 and a.shape[0] >= 300 and a.shape[1] >= 600, (sys.argv[1], a.shape)
-assert a.std() > 0.01, (sys.argv[1], "blank")
-assert os.path.getsize(sys.argv[1]) < 400_000, (sys.argv[1], "too large")
-print(sys.argv[1].rsplit("/", 1)[1], a.shape[1], "x", a.shape[0])
-PY
-done
+/usr/bin/python3 "$src/tests/cli/check_png.py" 300 600 \
+  $(for f in fig5_action_history fig6_boulder fig7_imaging_closeup; do echo "$dir/out/$f.png"; done)
 # The printed numbers against the in-process evaluation of the same episode.
 /usr/bin/python3 - "$dir/printed.txt" "$dir/eval.json" <<'PY'
 import json, sys

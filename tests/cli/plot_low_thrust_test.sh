@@ -16,18 +16,8 @@ done
 "$corvus" eval --scenario low_thrust --policy "$src/policy/trained/low_thrust_unp.yaml" \
   --episodes 20 --set environment=state --json "$dir/t6_unp_in_state_off.json" > /dev/null
 "$src/scripts/plot_low_thrust" "$dir" "$dir/out" 2> "$dir/notes.txt"
-for f in fig2_trajectories fig3_delta_v fig4_monte_carlo fig5_mte; do
-  /usr/bin/python3 - "$dir/out/$f.png" <<'PY'
-import sys
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.image as image
-a = image.imread(sys.argv[1])
-assert a.ndim == 3 and a.shape[0] >= 300 and a.shape[1] >= 300, (sys.argv[1], a.shape)
-assert a.std() > 0.01, (sys.argv[1], "blank")
-print(sys.argv[1].rsplit("/", 1)[1], a.shape[1], "x", a.shape[0])
-PY
-done
+/usr/bin/python3 "$src/tests/cli/check_png.py" 300 300 \
+  $(for f in fig2_trajectories fig3_delta_v fig4_monte_carlo fig5_mte; do echo "$dir/out/$f.png"; done)
 # A corrupt file is refused with one line naming it.
 echo '{"episodes": [' > "$dir/t5_st_off.json"
 if "$src/scripts/plot_low_thrust" "$dir" "$dir/out" 2> "$dir/err.txt"; then

@@ -25,19 +25,8 @@ policy="$src/policy/trained/small_body_navigation.yaml"
   --set mdp.observation=ekf --set mdp.navigation_action=true --json "$dir/eval.json" > /dev/null
 "$src/scripts/plot_small_body" "$dir/nav" "$dir/out" > "$dir/printed.txt"
 cat "$dir/printed.txt"
-for f in fig11_map_coverage fig13_hill_trajectory fig14_ekf_error fig15_resources fig16_covariance; do
-  /usr/bin/python3 - "$dir/out/$f.png" <<'PY'
-import os, sys
-import matplotlib
-matplotlib.use("Agg")
-import matplotlib.image as image
-a = image.imread(sys.argv[1])
-assert a.ndim == 3 and a.shape[0] >= 400 and a.shape[1] >= 600, (sys.argv[1], a.shape)
-assert a.std() > 0.01, (sys.argv[1], "blank")
-assert os.path.getsize(sys.argv[1]) < 400_000, (sys.argv[1], "too large")
-print(sys.argv[1].rsplit("/", 1)[1], a.shape[1], "x", a.shape[0])
-PY
-done
+/usr/bin/python3 "$src/tests/cli/check_png.py" 400 600 \
+  $(for f in fig11_map_coverage fig13_hill_trajectory fig14_ekf_error fig15_resources fig16_covariance; do echo "$dir/out/$f.png"; done)
 /usr/bin/python3 - "$dir/printed.txt" "$dir/eval.json" <<'PY'
 import json, sys
 printed, bins, counts = {}, None, {}

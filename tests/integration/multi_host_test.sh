@@ -5,7 +5,11 @@
 # earth_imaging_two_hosts.yaml started in each with `corvus launch --host NAME`:
 #  1. discovery through the Fast DDS discovery server the simulation host's launcher starts: the
 #     mission's summary equals `corvus eval --episodes 1` of the same seed, field for field;
-#  2. the same with SIMPLE discovery announced to both addresses (discovery: peers).
+#  2. the same with SIMPLE discovery announced to both addresses (discovery: peers);
+#  3. peers, secured (`--security`, one keystore for both hosts): the same summary;
+#  4. paced at 360x (a step every 0.5 s), the link cut for 3 s (`ip link set ... down`): the
+#     spacecraft falls back to its safe mode (the sim's watchdog, as the flight computer hears
+#     nothing), and the graph recovers when the link is back, as the summary records.
 # The namespaces are removed whatever happens. Without the rights to make them, the test says so
 # and exits 77 (ctest: skipped).
 # Usage: multi_host_test.sh CORVUS SOURCE_DIR DOMAIN
@@ -118,3 +122,44 @@ two_host_mission peers "$dir/two_hosts_peers.yaml"
 if grep -q "started discovery" "$dir/peers.sim.log"; then fail "a discovery server with mode: peers"; fi
 echo "2. peers: the mission flew across the two namespaces"
 same_as_eval peers
+
+# 3. Secured: one keystore, made by whichever launch comes first, for both hosts; unicast peers
+# (Debian's fast-discovery-server runs unsecured, so a secured graph cannot use it).
+two_host_mission secured "$dir/two_hosts_peers.yaml" --security "$dir/keystore"
+echo "3. secured: the mission flew across the two namespaces with DDS Security"
+same_as_eval secured
+
+# 4. Paced, the link cut for 3 s from 10 s into the mission (step ~20 of 90).
+(
+  sleep 10
+  ip -n "$sh_ns" link set "$veth_sim" down
+  date +%s.%N > "$dir/cut_down"
+  sleep 3
+  ip -n "$sh_ns" link set "$veth_sim" up
+  date +%s.%N > "$dir/cut_up"
+) &
+cutter=$!
+pids+=("$cutter")
+two_host_mission cut "$src/launch_configs/earth_imaging_two_hosts.yaml" --pace 360
+wait "$cutter"
+grep -q "/fsw/config is back at step" "$dir/cut.sim.log" ||
+  fail "the sim never had a configuration again: $(grep "sim\]" "$dir/cut.sim.log" | tail -n 5)"
+python3 - "$dir/cut.json" <<'PY' || fail "the summary does not show the cut and the recovery"
+import json, sys
+g = json.load(open(sys.argv[1]))["graph"]
+print("  graph:", {k: g[k] for k in ("steps", "configs_missing", "configs_late", "safe_mode_steps",
+                                      "missing_config_intervals", "watchdog_intervals")})
+gaps = g["missing_config_intervals"]
+assert gaps, "no step flew without its configuration"
+# The flight computer hears nothing while the link is down, so it commands nothing: the safe mode
+# is the sim's watchdog's (3 missed configurations: charge, sun pointing), or the executive's when
+# a step's science reached it but not its command.
+assert g["watchdog_steps"] > 0 or g["safe_mode_steps"] > 0, "no safe mode was flown"
+# 3 s of cut is 6 steps at 0.5 s; discovery and the reliable resends take a little more.
+assert 3 <= g["configs_missing"] <= 20, g["configs_missing"]
+assert all(b < g["steps"] - 20 for a, b in gaps), ("no recovery before the end", gaps)
+print(f"  recovered: {g['configs_missing']} of {g['steps']} steps flown without a configuration,"
+      f" the last at step {gaps[-1][1]}")
+PY
+echo "4. the link cut for 3 s: safe mode, then the graph recovered"
+echo "multi_host: OK"

@@ -1,10 +1,12 @@
 // The imaging FSM (000 Fig. 3, eqs 2-4), the mode executive's configuration table and the reward
 // of eqs 5-6, against hand-worked cases.
 #include <algorithm>
+#include <stdexcept>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "nodes/executive/earth_imaging_executive.hpp"
 #include "nodes/executive/imaging_fsm.hpp"
 #include "nodes/executive/mode_executive.hpp"
 #include "policy/env/earth_imaging_env.hpp"
@@ -227,6 +229,44 @@ TEST(EarthImagingReward, Eqs5And6OnHandBuiltCases) {
   for (int k = 0; k < 7; ++k)
     total += earth_imaging_imaging_reward(true, true, true, 0.0, 7, 1.0, 0.1);
   EXPECT_NEAR(total, 1.0, 1e-15);
+}
+
+}  // namespace
+}  // namespace corvus
+
+namespace corvus {
+namespace {
+
+// The executive adopts what the spacecraft flew before a step (the graph's executive after steps
+// it never saw): the mode-switch model compares with the adopted mode, the FSM continues from the
+// adopted counters (eqs 2-4), exactly as an executive that had flown those steps itself.
+TEST(EarthImagingExecutive, AStepStartsFromTheAdoptedFlownState) {
+  const executive::EarthImagingExecutiveParams params{
+      step_s, {360.0, 540.0}, 0.0, ImagingMode::charge};
+  executive::EarthImagingExecutive flown(params);
+  flown.reset(7);
+  // The reference: an executive that flew charge for two steps, then images A in view.
+  (void)flown.step(static_cast<int>(ImagingMode::image_a), true);
+  (void)flown.step(static_cast<int>(ImagingMode::charge), false);
+  (void)flown.step(static_cast<int>(ImagingMode::charge), false);
+  const double t_a = flown.fsm().time_since_image_a_s();
+  const double t_b = flown.fsm().time_since_image_b_s();
+  EXPECT_EQ(t_a, 3 * step_s);  // eq. 2: one step for the A's own step, then two of charge
+  const executive::ExecutiveStep want = flown.step(static_cast<int>(ImagingMode::image_b), true);
+
+  // One that saw only the first step, then adopts what the sim reports before the fourth.
+  executive::EarthImagingExecutive adopted(params);
+  adopted.reset(7);
+  (void)adopted.step(static_cast<int>(ImagingMode::image_a), true);
+  adopted.adopt_flown_state(static_cast<int>(ImagingMode::charge), t_a, t_b);
+  EXPECT_EQ(adopted.previous_mode(), static_cast<int>(ImagingMode::charge));
+  const executive::ExecutiveStep got = adopted.step(static_cast<int>(ImagingMode::image_b), true);
+  EXPECT_EQ(got.mode_switch, want.mode_switch);
+  EXPECT_TRUE(got.mode_switch);  // charge -> image B
+  EXPECT_EQ(got.executed_mode, want.executed_mode);
+  EXPECT_EQ(got.image_b, want.image_b);
+  EXPECT_EQ(got.preferred.mask, want.preferred.mask);
+  EXPECT_THROW(adopted.adopt_flown_state(4, 0.0, 0.0), std::out_of_range);
 }
 
 }  // namespace
