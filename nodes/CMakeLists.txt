@@ -124,7 +124,8 @@ target_link_libraries(corvus_components PUBLIC corvus_step corvus_env corvus_shi
 add_library(corvus_graph STATIC
   graph/component_ports.cpp
   graph/mission_stats.cpp
-  graph/node_dds.cpp)
+  graph/node_dds.cpp
+  graph/source_gate.cpp)
 corvus_headers(corvus_graph DIRS nodes/graph)
 target_link_libraries(corvus_graph PUBLIC corvus_step corvus_dds corvus_launch
                       PRIVATE nlohmann_json::nlohmann_json)

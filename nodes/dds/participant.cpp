@@ -301,7 +301,9 @@ const LoadedProfile& load_profile(const std::string& explicit_path) {
 
 }  // namespace
 
-void check_profile(const std::string& explicit_path) { (void)load_profile(explicit_path); }
+void check_profile(const std::string& explicit_path) {
+  (void)load_profile(explicit_path);
+}
 
 std::string resolve_security_dir(const std::string& explicit_dir) {
   if (!explicit_dir.empty()) return explicit_dir;
@@ -321,25 +323,24 @@ std::vector<std::pair<std::string, std::string>> security_properties(
   const auto uri = [](const std::filesystem::path& f) { return "file://" + f.string(); };
   const std::string auth = "dds.sec.auth.builtin.PKI-DH.";
   const std::string access = "dds.sec.access.builtin.Access-Permissions.";
-  return {{"dds.sec.auth.plugin", "builtin.PKI-DH"},
-          {auth + "identity_ca", uri(p.identity_ca_cert())},
-          {auth + "identity_certificate", uri(p.cert(enclave))},
-          {auth + "private_key", uri(p.key(enclave))},
-          {"dds.sec.access.plugin", "builtin.Access-Permissions"},
-          {access + "permissions_ca", uri(p.permissions_ca_cert())},
-          {access + "governance", uri(p.governance())},
-          {access + "permissions",
-           uri(permissions.empty() ? p.permissions(enclave)
-                                   : std::filesystem::absolute(permissions))},
-          {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"}};
+  return {
+      {"dds.sec.auth.plugin", "builtin.PKI-DH"},
+      {auth + "identity_ca", uri(p.identity_ca_cert())},
+      {auth + "identity_certificate", uri(p.cert(enclave))},
+      {auth + "private_key", uri(p.key(enclave))},
+      {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+      {access + "permissions_ca", uri(p.permissions_ca_cert())},
+      {access + "governance", uri(p.governance())},
+      {access + "permissions",
+       uri(permissions.empty() ? p.permissions(enclave) : std::filesystem::absolute(permissions))},
+      {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"}};
 }
 
 void check_security(const std::string& explicit_dir, const std::string& enclave,
                     const std::string& explicit_permissions) {
   const std::string dir = resolve_security_dir(explicit_dir);
   if (dir.empty()) return;
-  if (auto why =
-          security::enclave_problem(dir, enclave, resolve_permissions(explicit_permissions)))
+  if (auto why = security::enclave_problem(dir, enclave, resolve_permissions(explicit_permissions)))
     throw DdsError("DDS Security for participant '" + enclave + "': " + *why);
 }
 
@@ -408,6 +409,14 @@ std::string_view transports_name(Transports transports) {
 
 // ---- participant -------------------------------------------------------------------------------
 
+std::string guid_prefix_text(const std::uint8_t (&prefix)[12]) {
+  frtps::GuidPrefix_t p;
+  for (std::size_t i = 0; i < 12; ++i) p.value[i] = static_cast<frtps::octet>(prefix[i]);
+  std::ostringstream out;
+  out << p;
+  return out.str();
+}
+
 namespace detail {
 
 void ParticipantCore::Listener::on_participant_discovery(fdds::DomainParticipant* /*participant*/,
@@ -439,8 +448,46 @@ void ParticipantCore::Listener::on_participant_discovery(fdds::DomainParticipant
   cb_(d);
 }
 
+void ParticipantCore::Listener::on_publisher_discovery(fdds::DomainParticipant* /*participant*/,
+                                                       frtps::WriterDiscoveryInfo&& info) {
+  if (!writer_cb_) return;
+  DiscoveredWriter w;
+  switch (info.status) {
+    case frtps::WriterDiscoveryInfo::DISCOVERED_WRITER:
+      w.event = DiscoveredWriter::Event::discovered;
+      break;
+    case frtps::WriterDiscoveryInfo::CHANGED_QOS_WRITER:
+      w.event = DiscoveredWriter::Event::changed;
+      break;
+    case frtps::WriterDiscoveryInfo::REMOVED_WRITER:
+      w.event = DiscoveredWriter::Event::removed;
+      break;
+    default:
+      w.event = DiscoveredWriter::Event::ignored;
+      break;
+  }
+  w.topic = info.info.topicName().to_string();
+  std::ostringstream guid;
+  guid << info.info.guid().guidPrefix;
+  w.guid_prefix = guid.str();
+  writer_cb_(w);
+}
+
+#if HAVE_SECURITY
+void ParticipantCore::Listener::onParticipantAuthentication(
+    fdds::DomainParticipant* /*participant*/, frtps::ParticipantAuthenticationInfo&& info) {
+  if (!auth_cb_) return;
+  ParticipantAuthentication a;
+  std::ostringstream guid;
+  guid << info.guid.guidPrefix;
+  a.guid_prefix = guid.str();
+  a.authorized = info.status == frtps::ParticipantAuthenticationInfo::AUTHORIZED_PARTICIPANT;
+  auth_cb_(a);
+}
+#endif
+
 ParticipantCore::ParticipantCore(ParticipantOptions options)
-    : options_(std::move(options)), listener_(options_.on_participant) {
+    : options_(std::move(options)), listener_(options_) {
   if (options_.name.empty()) throw DdsError("participant name must not be empty");
   domain_id_ = resolve_domain_id(options_.domain_id);
   const LoadedProfile& profile = load_profile(options_.profile_path);
@@ -482,10 +529,11 @@ ParticipantCore::ParticipantCore(ParticipantOptions options)
   participant_ = factory_->create_participant(static_cast<fdds::DomainId_t>(domain_id_), qos,
                                               &listener_, fdds::StatusMask::none());
   if (participant_ == nullptr) {
-    throw DdsError("create_participant '" + options_.name + "' on domain " +
-                   std::to_string(domain_id_) + " from " + profile_source_ +
-                   (security_dir_.empty() ? std::string() : " with DDS Security from " + security_dir_) +
-                   " failed");
+    throw DdsError(
+        "create_participant '" + options_.name + "' on domain " + std::to_string(domain_id_) +
+        " from " + profile_source_ +
+        (security_dir_.empty() ? std::string() : " with DDS Security from " + security_dir_) +
+        " failed");
   }
   publisher_ = participant_->create_publisher(fdds::PublisherQos(), nullptr);
   subscriber_ = participant_->create_subscriber(fdds::SubscriberQos(), nullptr);

@@ -75,6 +75,24 @@ struct DiscoveredParticipant {
   std::vector<LocatorInfo> default_multicast;
 };
 
+/// What discovery tells about a writer of another participant (or of this process's others).
+struct DiscoveredWriter {
+  enum class Event : std::uint8_t { discovered, changed, removed, ignored };
+  Event event = Event::discovered;
+  std::string topic;        ///< the DDS topic name, e.g. "rt/shield/command"
+  std::string guid_prefix;  ///< of the writer's participant, as DiscoveredParticipant's
+};
+
+/// A remote participant's DDS Security authentication as this participant's plugins judged it
+/// (only with security on): authorized, or refused (no identity, a bad one, a failed handshake).
+struct ParticipantAuthentication {
+  std::string guid_prefix;
+  bool authorized = false;
+};
+
+/// The text of a GUID prefix as DiscoveredParticipant::guid_prefix gives it, from its 12 bytes.
+std::string guid_prefix_text(const std::uint8_t (&prefix)[12]);
+
 /// The transports of a participant made from the embedded profile (benchmarks compare them). Every
 /// choice is confined to this host: nothing is sent beyond 127.0.0.1 and shared memory.
 enum class Transports : std::uint8_t {
@@ -100,6 +118,10 @@ struct ParticipantOptions {
   Transports transports = Transports::loopback_default;
   /// Called on a Fast DDS thread for each discovery event of another participant.
   std::function<void(const DiscoveredParticipant&)> on_participant;
+  /// Called on a Fast DDS thread for each discovery event of another participant's writer.
+  std::function<void(const DiscoveredWriter&)> on_writer;
+  /// Called on a Fast DDS thread when security judged a remote participant (security on only).
+  std::function<void(const ParticipantAuthentication&)> on_authentication;
   /// The DDS Security keystore; else CORVUS_DDS_SECURITY; empty: no security.
   std::string security_dir;
   /// The enclave of the keystore this participant authenticates as; empty: its name.
@@ -193,13 +215,23 @@ class ParticipantCore {
  private:
   class Listener : public eprosima::fastdds::dds::DomainParticipantListener {
    public:
-    explicit Listener(std::function<void(const DiscoveredParticipant&)> cb) : cb_(std::move(cb)) {}
+    explicit Listener(const ParticipantOptions& o)
+        : cb_(o.on_participant), writer_cb_(o.on_writer), auth_cb_(o.on_authentication) {}
     void on_participant_discovery(
         eprosima::fastdds::dds::DomainParticipant* participant,
         eprosima::fastrtps::rtps::ParticipantDiscoveryInfo&& info) override;
+    void on_publisher_discovery(eprosima::fastdds::dds::DomainParticipant* participant,
+                                eprosima::fastrtps::rtps::WriterDiscoveryInfo&& info) override;
+#if HAVE_SECURITY
+    void onParticipantAuthentication(
+        eprosima::fastdds::dds::DomainParticipant* participant,
+        eprosima::fastrtps::rtps::ParticipantAuthenticationInfo&& info) override;
+#endif
 
    private:
     std::function<void(const DiscoveredParticipant&)> cb_;
+    std::function<void(const DiscoveredWriter&)> writer_cb_;
+    std::function<void(const ParticipantAuthentication&)> auth_cb_;
   };
 
   ParticipantOptions options_;

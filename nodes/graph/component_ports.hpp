@@ -23,6 +23,7 @@
 #include "nodes/dds/topics.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
 #include "nodes/graph/node_dds.hpp"
+#include "nodes/graph/source_gate.hpp"
 #include "nodes/step/step_component.hpp"
 #include "sim/scenarios/topology.hpp"
 
@@ -66,10 +67,10 @@ template <class... Ms>
 constexpr bool same_topic_names() {
   return ((topic_of<Ms>().info.name == topic_name<Ms>()) && ...);
 }
-static_assert(same_topic_names<msg::Clock, msg::Measurement, msg::Resources, msg::Science,
-                               msg::Truth, msg::Estimate, msg::Request, msg::Command,
-                               msg::ShieldEvent, msg::FswConfig, msg::Schedule, msg::Outage,
-                               msg::ThrusterFault>());
+static_assert(
+    same_topic_names<msg::Clock, msg::Measurement, msg::Resources, msg::Science, msg::Truth,
+                     msg::Estimate, msg::Request, msg::Command, msg::ShieldEvent, msg::FswConfig,
+                     msg::Schedule, msg::Outage, msg::ThrusterFault>());
 
 template <class M>
 using PubSubOf = typename std::remove_cvref_t<decltype(topic_of<M>())>::PubSubType;
@@ -129,11 +130,11 @@ auto latched_of(const C& c) {
   }
 }
 
-/// Takes every waiting sample of an input the node does not step on; each well-formed one goes to
-/// `use`, the others are logged with the reason and dropped.
+/// Takes every waiting sample of an input the node does not step on; each well-formed one of the
+/// launch's writer (`sources`) goes to `use`, the others are logged with the reason and dropped.
 template <class Port, class Use>
-void drain_each(Port& port, NodeLog& log, Use&& use) {
-  while (port.reader->take(port.scratch)) {
+void drain_each(Port& port, SourceGate& sources, NodeLog& log, Use&& use) {
+  while (take_from_writer(*port.reader, port.scratch, sources, log)) {
     if (auto why = port.check(port.scratch)) {
       log.reject(port.reader->topic().name, port.scratch.header().step(), *why);
       continue;
@@ -144,8 +145,8 @@ void drain_each(Port& port, NodeLog& log, Use&& use) {
 
 /// Takes every waiting sample of a latched input; each well-formed one goes to the component.
 template <class Port, class C>
-void drain_latched(Port& port, C& c, NodeLog& log) {
-  drain_each(port, log, [&](const auto& m) { c.on_latched(m, log); });
+void drain_latched(Port& port, C& c, SourceGate& sources, NodeLog& log) {
+  drain_each(port, sources, log, [&](const auto& m) { c.on_latched(m, log); });
 }
 
 /// A read of the topology: the topic and how it is read.

@@ -47,13 +47,14 @@ template <class G>
 int run_ground_node(const launch::NodeArguments& args, NodeLog& log, G& g) {
   const auto latched_decl = latched_of(g);
   const auto out_decl = g.outputs();
-  constexpr bool writes_faults = requires { g.scripted_faults(); };
+  constexpr bool writes_faults = requires {
+    g.scripted_faults();
+  };
   using Outs = std::remove_cvref_t<decltype(out_decl)>;
   static_assert(
-      writes_faults
-          ? std::is_same_v<Outs, std::tuple<Output<msg::Schedule>, Output<msg::Outage>,
-                                            Output<msg::ThrusterFault>>>
-          : std::is_same_v<Outs, std::tuple<Output<msg::Schedule>, Output<msg::Outage>>>,
+      writes_faults ? std::is_same_v<Outs, std::tuple<Output<msg::Schedule>, Output<msg::Outage>,
+                                                      Output<msg::ThrusterFault>>>
+                    : std::is_same_v<Outs, std::tuple<Output<msg::Schedule>, Output<msg::Outage>>>,
       "a ground component writes /ground/schedule, then /ground/outage (and, with scripted "
       "faults, /fault/thruster)");
   {
@@ -65,7 +66,15 @@ int run_ground_node(const launch::NodeArguments& args, NodeLog& log, G& g) {
       std::tuple_size_v<std::remove_cvref_t<decltype(latched_decl)>> != 0;
 
   dds::install_shutdown_handlers();
-  dds::Participant participant(participant_options(args));
+  // The clock only from the launch's sim, outages only from the launch's writers and
+  // `corvus outage inject` (source_gate.hpp).
+  SourceGate sources(G::scenario, args.parameters, args.name);
+  dds::ParticipantOptions participant_opts = participant_options(args);
+  sources.attach(participant_opts);
+  dds::Participant participant(participant_opts);
+  dds::HeartbeatMonitorOptions monitor_opts;
+  monitor_opts.on_change = [&sources](const dds::NodeHealth& h) { sources.on_health(h); };
+  dds::HeartbeatMonitor monitor(participant, monitor_opts);
   dds::HeartbeatPublisher heartbeat(participant);
   heartbeat.set_state(msg::NODE_STARTING, std::string(g.starting_detail()));
   dds::Writer schedule_w(participant, topic_of<msg::Schedule>());
@@ -74,7 +83,7 @@ int run_ground_node(const launch::NodeArguments& args, NodeLog& log, G& g) {
   dds::Reader clock_r(participant, dds::topics::sim_clock, waking<msg::Clock>(wake));
   auto latched = make_readers(participant, wake, latched_decl);
   const auto take_latched = [&] {
-    std::apply([&](auto&... l) { (drain_latched(l, g, log), ...); }, latched);
+    std::apply([&](auto&... l) { (drain_latched(l, g, sources, log), ...); }, latched);
   };
 
   msg::Schedule schedule;  // the component's current revision, with this node as its source
@@ -131,7 +140,7 @@ int run_ground_node(const launch::NodeArguments& args, NodeLog& log, G& g) {
   bool done = false;
   while (!done && !dds::shutdown_requested()) {
     wake.wait(std::chrono::milliseconds(100));
-    done = take_clocks(clock_r, clock, gate, log, [&](const msg::Clock& m) {
+    done = take_clocks(clock_r, clock, gate, sources, log, [&](const msg::Clock& m) {
       heartbeat.set_step(m.header().step(), m.header().sim_time_ns());
       if constexpr (requires { g.on_clock(m); }) g.on_clock(m);
     });
@@ -141,6 +150,7 @@ int run_ground_node(const launch::NodeArguments& args, NodeLog& log, G& g) {
       published = schedule.revision();
     }
   }
+  sources.log_totals(log);
   return 0;
 }
 

@@ -94,14 +94,33 @@ std::string MissionGraphStats::json() const {
   for (const Rejoin& r : rejoins_) {
     nlohmann::ordered_json e;
     e["node"] = r.node;
-    e["lost_at_step"] = r.lost_at_step >= 0 ? nlohmann::ordered_json(r.lost_at_step)
-                                            : nlohmann::ordered_json();
+    e["lost_at_step"] =
+        r.lost_at_step >= 0 ? nlohmann::ordered_json(r.lost_at_step) : nlohmann::ordered_json();
     e["rejoined_at_step"] = r.rejoined_at_step;
     e["safe_mode_interval"] = bridged(safe_mode_, r.lost_at_step, r.rejoined_at_step);
     e["missing_config_interval"] = bridged(missing_, r.lost_at_step, r.rejoined_at_step);
     rejoins.push_back(std::move(e));
   }
   j["respawns"] = std::move(rejoins);
+  // Samples the sim rejected by topic, and every stranger: who it is, what it wrote on.
+  nlohmann::ordered_json by_topic = nlohmann::ordered_json::object();
+  nlohmann::ordered_json strangers = nlohmann::ordered_json::array();
+  for (const Stranger& s : strangers_) {
+    nlohmann::ordered_json e;
+    e["participant"] = s.participant;
+    e["guid_prefix"] = s.guid_prefix;
+    e["topics_written"] = s.topics_written;
+    nlohmann::ordered_json rejected = nlohmann::ordered_json::object();
+    for (const auto& [topic, n] : s.rejected) {
+      rejected[topic] = n;
+      by_topic[topic] = by_topic.value(topic, std::uint64_t{0}) + n;
+    }
+    e["rejected_samples"] = std::move(rejected);
+    strangers.push_back(std::move(e));
+  }
+  j["rejected_strangers"] = std::move(by_topic);
+  j["strangers"] = std::move(strangers);
+  j["unauthenticated_participants"] = unauthenticated_;
   j["step_latency_ms"] = ms(percentiles(latency_s_));
   if (rate_ > 0.0) j["clock_lateness_ms"] = ms(percentiles(clock_lateness_s_));
   return j.dump();

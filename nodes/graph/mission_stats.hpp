@@ -42,6 +42,19 @@ class MissionGraphStats {
   void peer_rejoined(std::string node, std::int64_t lost_at_step, std::int64_t rejoined_at_step) {
     rejoins_.push_back({std::move(node), lost_at_step, rejoined_at_step});
   }
+  /// A source of samples that is not the launch's writer of their topic (source_gate.hpp): its
+  /// name and GUID prefix, the topics of the graph it offered writers on, and the samples of it
+  /// the sim rejected by topic.
+  struct Stranger {
+    std::string participant;
+    std::string guid_prefix;
+    std::vector<std::string> topics_written;
+    std::vector<std::pair<std::string, std::uint64_t>> rejected;
+  };
+  void strangers(std::vector<Stranger> strangers, std::uint64_t unauthenticated_participants) {
+    strangers_ = std::move(strangers);
+    unauthenticated_ = unauthenticated_participants;
+  }
   /// A /fsw/config arrived for a step already flown.
   void config_late() { ++configs_late_; }
   /// A /sim/clock sample went out `lateness_s` after its wall-clock schedule (paced mode).
@@ -86,6 +99,8 @@ class MissionGraphStats {
     std::int64_t rejoined_at_step;
   };
   std::vector<Rejoin> rejoins_;
+  std::vector<Stranger> strangers_;
+  std::uint64_t unauthenticated_ = 0;
 };
 
 /// `summary_json` (the JSON of `corvus eval`) with `stats` added as its top-level "graph" object.

@@ -9,8 +9,9 @@
 
 namespace corvus::graph {
 
-PeerStart::PeerStart(dds::Participant& participant, std::vector<std::string> peers)
-    : peers_(std::move(peers)) {
+PeerStart::PeerStart(dds::Participant& participant, std::vector<std::string> peers,
+                     std::function<void(const dds::NodeHealth&)> also)
+    : peers_(std::move(peers)), also_(std::move(also)) {
   if (peers_.empty()) return;
   dds::HeartbeatMonitorOptions o;
   o.on_change = [this](const dds::NodeHealth& h) { on_change(h); };
@@ -18,6 +19,7 @@ PeerStart::PeerStart(dds::Participant& participant, std::vector<std::string> pee
 }
 
 void PeerStart::on_change(const dds::NodeHealth& h) {
+  if (also_) also_(h);
   const std::lock_guard lock(mutex_);
   const std::int64_t k = step_.load(std::memory_order_relaxed);
   if (!h.alive) {
@@ -44,10 +46,12 @@ std::vector<PeerStart::Rejoin> PeerStart::rejoins() const {
   return rejoins_;
 }
 
-PeerStart::PeerStart(dds::Participant& participant, const launch::ParameterSet& sim_parameters)
-    : PeerStart(participant, sim_parameters.has("peers")
-                                 ? launch::split_node_names(sim_parameters.text("peers"))
-                                 : std::vector<std::string>{}) {}
+PeerStart::PeerStart(dds::Participant& participant, const launch::ParameterSet& sim_parameters,
+                     std::function<void(const dds::NodeHealth&)> also)
+    : PeerStart(participant,
+                sim_parameters.has("peers") ? launch::split_node_names(sim_parameters.text("peers"))
+                                            : std::vector<std::string>{},
+                std::move(also)) {}
 
 bool PeerStart::wait(NodeLog& log, std::chrono::nanoseconds timeout) const {
   if (!monitor_) {

@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -117,9 +118,12 @@ bool wait_for_upstream(NodeLog& log, R&... readers) {
 /// NODE_RUNNING before the wait is known at once, not on its next periodic heartbeat.
 class PeerStart {
  public:
-  PeerStart(dds::Participant& participant, std::vector<std::string> peers);
+  /// `also` (if set) sees every change of a peer's health too (the sim's source gate).
+  PeerStart(dds::Participant& participant, std::vector<std::string> peers,
+            std::function<void(const dds::NodeHealth&)> also = {});
   /// The peers of the sim's `peers` parameter (none if it is absent).
-  PeerStart(dds::Participant& participant, const launch::ParameterSet& sim_parameters);
+  PeerStart(dds::Participant& participant, const launch::ParameterSet& sim_parameters,
+            std::function<void(const dds::NodeHealth&)> also = {});
   /// Waits (bounded by `timeout`) until the heartbeat of every peer reports NODE_RUNNING. False
   /// on shutdown, or after logging one line that names the peers not running. Without peers (a
   /// sim started by hand) it can only let discovery settle for 100 ms.
@@ -142,13 +146,15 @@ class PeerStart {
   void on_change(const dds::NodeHealth& h);
 
   std::vector<std::string> peers_;
+  std::function<void(const dds::NodeHealth&)> also_;
   std::atomic<std::int64_t> step_{-1};
   mutable std::mutex mutex_;
   std::map<std::string, std::int32_t, std::less<>> pid_;
   std::map<std::string, std::int64_t, std::less<>> lost_at_;
   std::map<std::string, std::int32_t, std::less<>> rejoining_;  // a new pid, no step yet
   std::vector<Rejoin> rejoins_;
-  std::optional<dds::HeartbeatMonitor> monitor_;  // none without peers; last: its callback goes first
+  std::optional<dds::HeartbeatMonitor>
+      monitor_;  // none without peers; last: its callback goes first
 };
 
 }  // namespace corvus::graph

@@ -56,8 +56,31 @@ auto observed_of(const M& m) {
 /// Takes every waiting sample of an observed side stream; each well-formed one goes to the
 /// mission.
 template <class Port, class M>
-void drain_observed(Port& port, M& m, NodeLog& log) {
-  drain_each(port, log, [&](const auto& sample) { m.on_observed(sample, log); });
+void drain_observed(Port& port, M& m, SourceGate& sources, NodeLog& log) {
+  drain_each(port, sources, log, [&](const auto& sample) { m.on_observed(sample, log); });
+}
+
+/// The sources the sim's gate rejected and the strangers it saw, into the summary's `graph`.
+inline void book_sources(const SourceGate& sources, MissionGraphStats& stats, NodeLog& log) {
+  std::vector<MissionGraphStats::Stranger> out;
+  const auto entry = [&](const std::string& prefix, const std::string& name) -> auto& {
+    for (auto& s : out)
+      if (s.guid_prefix == prefix) return s;
+    out.push_back({name, prefix, {}, {}});
+    return out.back();
+  };
+  for (const SourceGate::StrangerWriter& w : sources.stranger_writers())
+    entry(w.guid_prefix, w.participant).topics_written.push_back(w.topic);
+  for (const SourceGate::Rejected& r : sources.rejected())
+    entry(r.guid_prefix, r.participant).rejected.emplace_back(r.topic, r.samples);
+  for (const auto& s : out) {
+    std::string topics;
+    for (const std::string& t : s.topics_written) topics += (topics.empty() ? "" : ", ") + t;
+    log.error("a participant not of this launch, '" + s.participant + "' (" + s.guid_prefix +
+              "), offered writers on " + (topics.empty() ? std::string("no topic") : topics));
+  }
+  sources.log_totals(log);
+  stats.strangers(std::move(out), sources.unauthenticated_participants());
 }
 
 }  // namespace detail
@@ -97,8 +120,14 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
   const auto failed = [] { return dds::shutdown_requested() ? 0 : 1; };
 
   dds::install_shutdown_handlers();
-  dds::Participant participant(participant_options(args));
-  PeerStart peer_start(participant, p);
+  // Configurations, schedules and observed streams only from the launch's writers
+  // (source_gate.hpp); the summary books what was rejected, and the strangers discovery saw.
+  SourceGate sources(M::scenario, p, args.name);
+  dds::ParticipantOptions participant_opts = participant_options(args);
+  sources.attach(participant_opts);
+  dds::Participant participant(participant_opts);
+  PeerStart peer_start(participant, p,
+                       [&sources](const dds::NodeHealth& h) { sources.on_health(h); });
   dds::HeartbeatPublisher heartbeat(participant);
   heartbeat.set_state(msg::NODE_STARTING, "waiting for the graph");
   auto outs = make_writers(participant, out_decl);
@@ -133,10 +162,10 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
   if (!wait_for_writers(config_r, 1, log) || !writers) return failed();
   // A first sample of every latched input (the DSN windows this episode flies).
   const auto drain_latched_all = [&] {
-    std::apply([&](auto&... l) { (drain_latched(l, m, log), ...); }, latched);
+    std::apply([&](auto&... l) { (drain_latched(l, m, sources, log), ...); }, latched);
   };
   const auto drain_observed_all = [&] {
-    std::apply([&](auto&... o) { (detail::drain_observed(o, m, log), ...); }, observed);
+    std::apply([&](auto&... o) { (detail::drain_observed(o, m, sources, log), ...); }, observed);
   };
   if constexpr (requires { m.ready_to_start(); }) {
     const auto until = steady_clock::now() + kMatchTimeout;
@@ -183,7 +212,8 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
     return ok;
   };
   const auto take_config = [&](std::int64_t k, bool flown) {
-    return take_step_config(config_r, scratch, config_msg, k, flown, stats, log, check_config);
+    return take_step_config(config_r, scratch, config_msg, k, flown, stats, sources, log,
+                            check_config);
   };
   const auto seconds_since = [](steady_clock::time_point t) {
     return std::chrono::duration<double>(steady_clock::now() - t).count();
@@ -197,7 +227,8 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
     const auto waiting = [&] {
       bool w = false;
       if constexpr (requires { m.awaiting(k); }) w = m.awaiting(k);
-      if constexpr (requires { m.awaiting_decision(k); }) w = w || (deciding && m.awaiting_decision(k));
+      if constexpr (requires { m.awaiting_decision(k); })
+        w = w || (deciding && m.awaiting_decision(k));
       return w;
     };
     while (waiting() && !dds::shutdown_requested() && steady_clock::now() < until) {
@@ -275,10 +306,9 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
         continue;
       }
       received(k, published);
-      await_observed(k,
-                     config_msg.safe_mode() ? std::chrono::milliseconds(0)
-                                            : std::chrono::milliseconds(200),
-                     true);
+      await_observed(
+          k, config_msg.safe_mode() ? std::chrono::milliseconds(0) : std::chrono::milliseconds(200),
+          true);
       drain_latched_all();
       m.fly(&config_msg);
     }
@@ -296,11 +326,12 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
       received(k, published);
       // The observed stream of k, if it is not in yet, only while the step still has wall time.
       const auto left = pace.due(begin_s + m.held_duration_s()) - steady_clock::now();
-      await_observed(k, config_msg.safe_mode()
-                            ? std::chrono::nanoseconds(0)
-                            : std::clamp<std::chrono::nanoseconds>(
-                                  std::chrono::duration_cast<std::chrono::nanoseconds>(left),
-                                  std::chrono::nanoseconds(0), std::chrono::milliseconds(200)),
+      await_observed(k,
+                     config_msg.safe_mode()
+                         ? std::chrono::nanoseconds(0)
+                         : std::clamp<std::chrono::nanoseconds>(
+                               std::chrono::duration_cast<std::chrono::nanoseconds>(left),
+                               std::chrono::nanoseconds(0), std::chrono::milliseconds(200)),
                      true);
       drain_latched_all();
       m.fly(&config_msg);
@@ -337,6 +368,7 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
   }
   const double wall_s = seconds_since(wall_start);
   stats.finish(m.steps_taken(), wall_s);
+  detail::book_sources(sources, stats, log);
   for (const PeerStart::Rejoin& r : peer_start.rejoins()) {
     stats.peer_rejoined(r.node, r.lost_at_step, r.rejoined_at_step);
     log.info(r.node + " rejoined as pid " + std::to_string(r.pid) + " at step " +

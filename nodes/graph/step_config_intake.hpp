@@ -10,18 +10,21 @@
 #include "corvus/msg/fsw.h"
 #include "nodes/dds/shutdown.hpp"
 #include "nodes/graph/mission_stats.hpp"
+#include "nodes/graph/source_gate.hpp"
 #include "nodes/step/node_runtime.hpp"
 
 namespace corvus::graph {
 
-/// Takes every waiting /fsw/config sample; a well-formed one (per `check`) of step k, the step
+/// Takes every waiting /fsw/config sample of the launch's executive (`sources`; others are
+/// rejected); a well-formed one (per `check`) of step k, the step
 /// being flown and not flown yet (`flown`), is copied to `out` and true returned. One of a step
 /// already flown is counted late; others are logged and dropped.
 template <class R, class Check>
 bool take_step_config(R& reader, msg::FswConfig& scratch, msg::FswConfig& out, std::int64_t k,
-                      bool flown, MissionGraphStats& stats, NodeLog& log, Check&& check) {
+                      bool flown, MissionGraphStats& stats, SourceGate& sources, NodeLog& log,
+                      Check&& check) {
   bool got = false;
-  while (reader.take(scratch)) {
+  while (take_from_writer(reader, scratch, sources, log)) {
     const std::int64_t s = scratch.header().step();
     if (auto why = check(scratch)) {
       log.reject(reader.topic().name, s, *why);

@@ -38,6 +38,7 @@
 #include "nodes/dds/typed_endpoint.hpp"
 #include "nodes/graph/component_ports.hpp"
 #include "nodes/graph/node_dds.hpp"
+#include "nodes/graph/source_gate.hpp"
 #include "nodes/graph/step_readers.hpp"
 #include "nodes/step/node_runtime.hpp"
 #include "nodes/step/step_component.hpp"
@@ -51,9 +52,9 @@ namespace detail {
 /// its slot (sequences keep their capacity, so the steady state does not allocate); others are
 /// logged with the reason and dropped.
 template <class Port, class Inputs>
-void drain(Port& port, Inputs& in, StepGate& gate, NodeLog& log) {
+void drain(Port& port, Inputs& in, StepGate& gate, SourceGate& sources, NodeLog& log) {
   using M = typename Port::Message;
-  while (port.reader->take(port.scratch)) {
+  while (take_from_writer(*port.reader, port.scratch, sources, log)) {
     const std::int64_t step = port.scratch.header().step();
     if (auto why = port.check(port.scratch)) {
       log.reject(port.reader->topic().name, step, *why);
@@ -92,7 +93,14 @@ int run_step_node(const launch::NodeArguments& args, NodeLog& log, C& c) {
   const auto failed = [] { return dds::shutdown_requested() ? 0 : 1; };
 
   dds::install_shutdown_handlers();
-  dds::Participant participant(participant_options(args));
+  // Each step input only from the launch's writer of its topic (source_gate.hpp).
+  SourceGate sources(C::scenario, args.parameters, args.name);
+  dds::ParticipantOptions participant_opts = participant_options(args);
+  sources.attach(participant_opts);
+  dds::Participant participant(participant_opts);
+  dds::HeartbeatMonitorOptions monitor_opts;
+  monitor_opts.on_change = [&sources](const dds::NodeHealth& h) { sources.on_health(h); };
+  dds::HeartbeatMonitor monitor(participant, monitor_opts);
   dds::HeartbeatPublisher heartbeat(participant);
   heartbeat.set_state(msg::NODE_STARTING, std::string(c.starting_detail()));
 
@@ -123,12 +131,12 @@ int run_step_node(const launch::NodeArguments& args, NodeLog& log, C& c) {
 
   while (!dds::shutdown_requested()) {
     wake.wait(std::chrono::milliseconds(20));
-    const bool done = take_clocks(clock_r, clock, gate, log, [&](const msg::Clock& m) {
+    const bool done = take_clocks(clock_r, clock, gate, sources, log, [&](const msg::Clock& m) {
       if constexpr (requires { c.on_clock(m); }) c.on_clock(m);
     });
     if (done) break;
-    std::apply([&](auto&... l) { (drain_latched(l, c, log), ...); }, latched);
-    std::apply([&](auto&... i) { (detail::drain(i, in, gate, log), ...); }, ins);
+    std::apply([&](auto&... l) { (drain_latched(l, c, sources, log), ...); }, latched);
+    std::apply([&](auto&... i) { (detail::drain(i, in, gate, sources, log), ...); }, ins);
     // An input of a step the node moved past (e.g. the final /sim/truth, which has no other
     // inputs) is dropped here.
     in.drop_older(gate.expected());
@@ -163,6 +171,7 @@ int run_step_node(const launch::NodeArguments& args, NodeLog& log, C& c) {
     gate.finished(k);
     in.clear();
   }
+  sources.log_totals(log);
   return 0;
 }
 

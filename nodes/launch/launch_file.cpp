@@ -261,8 +261,8 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
         const std::string host = d.string("host");
         const HostAddress* h = find_host(host);
         if (h == nullptr)
-          d.fail("host", config::quote(host) + " is not a host of this launch (" + host_names() +
-                             ")");
+          d.fail("host",
+                 config::quote(host) + " is not a host of this launch (" + host_names() + ")");
         DiscoveryServer server{host, h->address, 11811};
         if (d.has("port")) server.port = static_cast<std::uint16_t>(d.integer("port", 1, 65535));
         discovery_server = server;
@@ -301,8 +301,9 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
   if (!out.security_dir.empty()) {
     std::error_code ec;
     if (fs::exists(out.security_dir, ec) && !fs::is_directory(out.security_dir, ec))
-      throw ConfigError((options.security_dir ? std::string("--security") : out.file + ": security") +
-                        ": " + out.security_dir + " is not a directory");
+      throw ConfigError(
+          (options.security_dir ? std::string("--security") : out.file + ": security") + ": " +
+          out.security_dir + " is not a directory");
   }
 
   if (root.has("shutdown")) {
@@ -365,8 +366,8 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
                        [&](const HostAddress& h) { return h.name == host; })) {
         std::vector<std::string> names;
         for (const HostAddress& h : hosts) names.push_back(h.name);
-        node.fail("host",
-                  config::quote(host) + " is not a host of this launch (" + join(names, ", ") + ")");
+        node.fail("host", config::quote(host) + " is not a host of this launch (" +
+                              join(names, ", ") + ")");
       }
     } else if (node.has("host")) {
       node.fail("host", "allowed only in a launch file with hosts");
@@ -392,8 +393,8 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
     need_one_sim("--summary " + options.summary_path);
     for (const NodeEntry& e : entries) {
       if (e.kind->name == "sim" && !local(e))
-        throw ConfigError("--summary " + options.summary_path + ": the sim runs on host " +
-                          e.host + ", not " + out.host + ": give --summary there");
+        throw ConfigError("--summary " + options.summary_path + ": the sim runs on host " + e.host +
+                          ", not " + out.host + ": give --summary there");
     }
     const fs::path p = absolute_normal(options.summary_path, fs::current_path());
     std::error_code ec;
@@ -442,9 +443,8 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
       throw ConfigError(out.file +
                         ": discovery: cannot find fast-discovery-server in PATH (Debian's "
                         "fastdds-tools)");
-    GeneratedFile server{
-        (fs::path(options.generated_dir) / "corvus_discovery_server.xml").string(),
-        discovery_server_profile(*discovery_server)};
+    GeneratedFile server{(fs::path(options.generated_dir) / "corvus_discovery_server.xml").string(),
+                         discovery_server_profile(*discovery_server)};
     NodeSpec ds;
     ds.name = "discovery";
     ds.kind = "process";
@@ -468,6 +468,13 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
   for (const NodeEntry& e : entries) {
     if (e.kind->name != "sim" && e.kind->name != "process" && e.kind->corvus_verb.empty())
       heartbeat_nodes.push_back(e.name);
+  }
+  // The launch's node of each kind: every node accepts a topic's samples only from the node of
+  // the kind that writes it (nodes/graph/source_gate.hpp).
+  std::vector<std::string> writer_names;
+  for (const NodeEntry& e : entries) {
+    if (e.kind->find("writers") != nullptr)
+      writer_names.push_back(std::string(e.kind->name) + ":" + e.name);
   }
   for (NodeEntry& e : entries) {
     const Section& node = e.section;
@@ -505,6 +512,8 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
     // The recorder of --record is one more reader of every topic: the nodes wait for it too.
     if (!options.record_dir.empty() && e.kind->find("observers") != nullptr)
       params_yaml["observers"] = "1";
+    if (e.kind->find("writers") != nullptr && !params.has("writers") && !writer_names.empty())
+      params_yaml["writers"] = join(writer_names, ",");
     if (e.kind->name == "sim") {
       if (!summary_abs.empty()) params_yaml["summary"] = summary_abs;
       if (!params.has("peers") && !heartbeat_nodes.empty())

@@ -38,6 +38,16 @@ ParamSpec observers_param() {
                    .help = "extra readers of each topic to wait for (the recorder of --record)"};
 }
 
+// The launch's node of each kind ("kind:name,..."): a node accepts the samples of a topic only
+// from the participant named after the topic's writer (nodes/graph/source_gate.hpp).
+ParamSpec writers_param() {
+  return ParamSpec{.name = "writers",
+                   .type = ParamType::kString,
+                   .help =
+                       "the launch's node of each kind, kind:name,... (set by corvus launch); "
+                       "a topic's samples are accepted only from its writer's node"};
+}
+
 // Every node that reads the scenario takes the same overrides, so a launch-wide
 // `parameters: {set: [...]}` reaches them all and they fly one scenario.
 ParamSpec scenario_set_param() {
@@ -85,6 +95,7 @@ std::vector<NodeKind> build_table() {
            .help = "mission summary JSON written at the end (set by --summary)"},
           scenario_set_param(),
           observers_param(),
+          writers_param(),
           {.name = "peers",
            .type = T::kNodeNames,
            .help = "nodes whose heartbeat must report running before step 0, name,name,... "
@@ -104,6 +115,7 @@ std::vector<NodeKind> build_table() {
                            .parameters = {scenario_param(),
                                           scenario_set_param(),
                                           observers_param(),
+                                          writers_param(),
                                           {.name = "mode",
                                            .type = T::kChoice,
                                            .default_value = "auto",
@@ -121,6 +133,7 @@ std::vector<NodeKind> build_table() {
           scenario_param(),
           scenario_set_param(),
           observers_param(),
+          writers_param(),
           {.name = "policy", .type = T::kInputFile, .required = true, .help = "policy file"},
           {.name = "deterministic", .type = T::kBoolean, .default_value = "true"}}});
   kinds.push_back(NodeKind{
@@ -131,6 +144,7 @@ std::vector<NodeKind> build_table() {
           scenario_param(),
           scenario_set_param(),
           observers_param(),
+          writers_param(),
           {.name = "spec", .type = T::kInputFile, .help = "safety spec replacing the built-in one"},
           {.name = "enabled", .type = T::kBoolean, .default_value = "true"}}});
   kinds.push_back(
@@ -140,6 +154,7 @@ std::vector<NodeKind> build_table() {
                .parameters = {scenario_param(),
                               scenario_set_param(),
                               observers_param(),
+                              writers_param(),
                               {.name = "safe_mode",
                                .type = T::kString,
                                .default_value = "charge",
@@ -155,6 +170,7 @@ std::vector<NodeKind> build_table() {
                            .help = "ground contact schedule, outages and scripted faults",
                            .parameters = {scenario_param(),
                                           scenario_set_param(),
+                                          writers_param(),
                                           {.name = "outages",
                                            .type = T::kOutages,
                                            .help = "list of {station, start_s, duration_s}"},

@@ -45,7 +45,9 @@ security::Rights node_rights(std::string_view kind, std::string_view scenario) {
     if (!t.topic.empty()) add(r.subscribe, t.topic);
   const std::string_view heartbeat = dds::topics::health_heartbeat.info.name;
   add(r.publish, heartbeat);
-  if (k->find("peers") != nullptr) add(r.subscribe, heartbeat);
+  // Every node follows the heartbeats: its source gate lets a respawn take over from a writer
+  // whose heartbeat was lost (nodes/graph/source_gate.hpp).
+  add(r.subscribe, heartbeat);
   return r;
 }
 

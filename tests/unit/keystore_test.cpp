@@ -260,24 +260,25 @@ TEST(SecurityRoles, RightsAreTheTopologyRowsPlusHeartbeats) {
   // sim/scenarios/topology.cpp, earth_imaging, read by hand.
   const sec::Rights exec = node_rights("executive", "earth_imaging");
   EXPECT_EQ(sorted(exec.publish), (Strings{"rt/fsw/config", "rt/health/heartbeat"}));
-  EXPECT_EQ(sorted(exec.subscribe),
-            (Strings{"rt/shield/command", "rt/sim/clock", "rt/sim/science"}));
+  // Every node reads the heartbeats (its source gate follows the writers' liveness).
+  EXPECT_EQ(sorted(exec.subscribe), (Strings{"rt/health/heartbeat", "rt/shield/command",
+                                             "rt/sim/clock", "rt/sim/science"}));
   const sec::Rights sim = node_rights("sim", "earth_imaging");
   EXPECT_EQ(sorted(sim.publish),
             (Strings{"rt/health/heartbeat", "rt/sim/clock", "rt/sim/measurement",
                      "rt/sim/resources", "rt/sim/science", "rt/sim/truth"}));
-  // The sim alone takes `peers`: it reads the heartbeats.
   EXPECT_EQ(sorted(sim.subscribe),
             (Strings{"rt/fsw/config", "rt/health/heartbeat", "rt/policy/request"}));
   // small_body's ground reads the outages it also writes; its policy reads the schedule.
   const sec::Rights ground = node_rights("ground", "small_body");
   EXPECT_EQ(sorted(ground.publish),
             (Strings{"rt/ground/outage", "rt/ground/schedule", "rt/health/heartbeat"}));
-  EXPECT_EQ(sorted(ground.subscribe), (Strings{"rt/ground/outage", "rt/sim/clock"}));
+  EXPECT_EQ(sorted(ground.subscribe),
+            (Strings{"rt/ground/outage", "rt/health/heartbeat", "rt/sim/clock"}));
   const sec::Rights policy = node_rights("policy", "small_body");
   EXPECT_EQ(sorted(policy.subscribe),
-            (Strings{"rt/ground/schedule", "rt/nav/estimate", "rt/sim/clock", "rt/sim/resources",
-                     "rt/sim/science"}));
+            (Strings{"rt/ground/schedule", "rt/health/heartbeat", "rt/nav/estimate", "rt/sim/clock",
+                     "rt/sim/resources", "rt/sim/science"}));
   EXPECT_THROW(node_rights("process", "earth_imaging"), std::invalid_argument);
   EXPECT_THROW(node_rights("nav", "no_such_scenario"), std::invalid_argument);
 
