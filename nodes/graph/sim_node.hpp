@@ -71,8 +71,10 @@ inline void book_sources(const SourceGate& sources, MissionGraphStats& stats, No
   };
   for (const SourceGate::StrangerWriter& w : sources.stranger_writers())
     entry(w.guid_prefix, w.participant).topics_written.push_back(w.topic);
-  for (const SourceGate::Rejected& r : sources.rejected())
+  for (const SourceGate::Rejected& r : sources.rejected()) {
+    if (sources.was_bound(r.guid_prefix)) continue;  // a respawn, before it took over
     entry(r.guid_prefix, r.participant).rejected.emplace_back(r.topic, r.samples);
+  }
   for (const auto& s : out) {
     std::string topics;
     for (const std::string& t : s.topics_written) topics += (topics.empty() ? "" : ", ") + t;

@@ -54,6 +54,9 @@ SourceGate::SourceGate(std::string_view scenario, const launch::ParameterSet& pa
   }
   // The tools that publish a fault or an outage into a running graph (grants of their own).
   allowed_[std::string(dds::topics::ground_outage.info.name)].emplace_back(dds::tool_names::outage);
+  // The bridge publishes what its Foxglove clients advertise on the topics its --publish names;
+  // only /ground/outage is a node's input among those a ground console sends.
+  allowed_[std::string(dds::topics::ground_outage.info.name)].emplace_back(dds::tool_names::bridge);
   allowed_[std::string(dds::topics::fault_thruster.info.name)].emplace_back(dds::tool_names::fault);
 }
 
@@ -69,10 +72,11 @@ void SourceGate::on_participant(const dds::DiscoveredParticipant& p) {
   const std::lock_guard lock(mutex_);
   using E = dds::DiscoveredParticipant::Event;
   if (p.event == E::discovered || p.event == E::changed) {
-    live_[p.guid_prefix] = p.name;
+    known_[p.guid_prefix] = p.name;
     return;
   }
-  live_.erase(p.guid_prefix);
+  // Its name stays known: a sample it wrote may still wait in a reader (a tool that published a
+  // fault and left before the sim's step took it).
   const auto b = bound_.find(p.name);
   if (b != bound_.end() && b->second == p.guid_prefix) {
     bound_.erase(b);
@@ -88,8 +92,15 @@ void SourceGate::on_health(const dds::NodeHealth& h) {
     return;
   }
   const auto [pid, first] = bound_pid_.try_emplace(h.node, h.pid);
-  // The process the gate bound is back (a stall, not a death): it stays the writer.
-  if (!first && pid->second == h.pid) lost_.erase(h.node);
+  if (first) return;
+  if (pid->second == h.pid) {
+    // The process the gate bound is back (a stall, not a death): it stays the writer.
+    lost_.erase(h.node);
+  } else if (bound_.count(h.node) > 0) {
+    // Another process of that name beats (a respawn, whose heartbeat keeps the node's instance
+    // alive before the dead one's liveliness could lapse): it may take over.
+    lost_.insert(h.node);
+  }
 }
 
 void SourceGate::on_writer(const dds::DiscoveredWriter& w) {
@@ -97,8 +108,11 @@ void SourceGate::on_writer(const dds::DiscoveredWriter& w) {
   const std::string topic = user_topic(w.topic);
   const std::lock_guard lock(mutex_);
   if (allowed_.count(topic) == 0) return;  // not a topic of this graph
-  const auto l = live_.find(w.guid_prefix);
-  const std::string name = l != live_.end() ? l->second : std::string();
+  // This participant's own writers are announced too, and only its own are never discovered as a
+  // participant (discovery announces a remote participant before its endpoints).
+  const auto l = known_.find(w.guid_prefix);
+  if (l == known_.end()) return;
+  const std::string& name = l->second;
   if (allowed(topic, name)) return;
   const bool known = std::any_of(
       stranger_writers_.begin(), stranger_writers_.end(),
@@ -144,8 +158,8 @@ std::optional<std::string> SourceGate::check(std::string_view topic,
   const std::string prefix = dds::guid_prefix_text(bytes);
 
   const std::lock_guard lock(mutex_);
-  const auto l = live_.find(prefix);
-  if (l == live_.end())
+  const auto l = known_.find(prefix);
+  if (l == known_.end())
     return count(topic, prefix, "", "from participant " + prefix + ", unknown to discovery");
   const std::string& name = l->second;
   const auto source = "participant '" + name + "' (" + prefix + ")";
@@ -173,6 +187,13 @@ std::optional<std::string> SourceGate::check(std::string_view topic,
   return count(topic, prefix, name,
                "from " + source + ", a second participant of that name while the launch's (" +
                    b->second + ") lives");
+}
+
+bool SourceGate::was_bound(std::string_view guid_prefix) const {
+  const std::lock_guard lock(mutex_);
+  if (retired_.count(guid_prefix) > 0) return true;
+  return std::any_of(bound_.begin(), bound_.end(),
+                     [&](const auto& b) { return b.second == guid_prefix; });
 }
 
 std::vector<SourceGate::Rejected> SourceGate::rejected() const {

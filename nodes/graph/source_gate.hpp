@@ -12,7 +12,8 @@
 //     removed by discovery (its lease ended), or its node's heartbeat reported not alive
 //     (liveliness lost, ~1 s; nodes/dds/heartbeat.hpp) while the process it named is not back;
 //   - the launch's tools that publish legitimately are accepted on their own topics only
-//     (corvus outage inject on /ground/outage, corvus fault inject on /fault/thruster).
+//     (corvus outage inject and the bridge on /ground/outage, corvus fault inject on
+//     /fault/thruster).
 // Every rejection is one line (NodeLog::reject, naming the participant and its GUID prefix) and is
 // counted by topic and source. The sim also books, from discovery, every writer a stranger offers
 // on a topic of the graph and, with security on, every participant its plugins refused.
@@ -68,6 +69,9 @@ class SourceGate {
   /// The samples rejected so far, by topic and source, in first-rejection order.
   std::vector<Rejected> rejected() const;
   std::uint64_t rejected_samples() const;
+  /// True if the participant of `guid_prefix` is or was the launch's writer of its name (a
+  /// respawn's samples rejected before it took over are no stranger's).
+  bool was_bound(std::string_view guid_prefix) const;
 
   struct StrangerWriter {
     std::string topic;  ///< user name
@@ -94,7 +98,7 @@ class SourceGate {
   std::string self_;
   std::map<std::string, std::vector<std::string>, std::less<>> allowed_;  // topic -> names
   mutable std::mutex mutex_;
-  std::map<std::string, std::string, std::less<>> live_;        // GUID prefix -> participant name
+  std::map<std::string, std::string, std::less<>> known_;  // GUID prefix -> name (ever discovered)
   std::map<std::string, std::string, std::less<>> bound_;       // name -> GUID prefix
   std::map<std::string, std::int32_t, std::less<>> bound_pid_;  // name -> pid of its heartbeat
   std::set<std::string, std::less<>> lost_;                     // bound names reported not alive

@@ -170,6 +170,7 @@ void reflect(M& m, V&& v) {
   CORVUS_FIELD(captures);
   CORVUS_FIELD(time_since_capture_s);
   CORVUS_FIELD(preferred_mode_mask);
+  CORVUS_FIELD(previous_mode);
   CORVUS_FIELD(map_coverage_fraction);
   CORVUS_FIELD(downlinked_bits);
   CORVUS_FIELD(in_downlink_window);

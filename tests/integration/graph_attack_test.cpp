@@ -73,7 +73,9 @@ nlohmann::json eval_summary() {
 // The launch file with the policy path absolute and, with `observer`, the sim waiting for one
 // observer (the stranger's readers) on each stream it writes, so step 0 waits until the stranger
 // hears the mission (a 90-step lockstep mission is over in about 0.1 s). A secured graph never
-// matches the stranger: it has no observer to wait for.
+// matches the stranger: it has no observer to wait for, and flies paced at 1800x (9 s) instead,
+// so the stranger's discovery announcements (every 3 s) surely reach the sim during the mission
+// whenever it started.
 fs::path launch_file_in(const fs::path& dir, bool observer) {
   std::string text = read_file(kLaunchFile);
   const std::string sim_line = "parameters: {seed: 1000000, mode: lockstep, config_deadline_s: 5}";
@@ -120,6 +122,7 @@ class Stranger {
   void stop() {
     clock_r_.reset();
     science_r_.reset();
+    if (clock_thread_.joinable()) clock_thread_.join();
   }
   std::uint64_t sent() const { return sent_.load(); }
 
@@ -169,10 +172,13 @@ class Stranger {
       if (configs_->publish(f)) ++sent_;
     }
     if (does(Attack::clock) && k == kEndStep && !clock_sent_) {
-      msg::Clock end = c;
-      end.episode_done(true);
-      if (clocks_->publish(end)) ++sent_;
+      // Published from another thread: the stranger reads /sim/clock too, and a write from inside
+      // this reader's callback is delivered in process to the same reader, on this thread.
       clock_sent_ = true;
+      clock_thread_ = std::thread([this, end = c]() mutable {
+        end.episode_done(true);
+        if (clocks_->publish(end)) ++sent_;
+      });
     }
   }
 
@@ -180,6 +186,7 @@ class Stranger {
   std::mutex mutex_;
   std::atomic<std::uint64_t> sent_{0};
   bool clock_sent_ = false;
+  std::thread clock_thread_;
   std::optional<corvus::dds::Participant> participant_;
   std::optional<corvus::dds::Writer<msg::CommandPubSubType>> commands_;
   std::optional<corvus::dds::Writer<msg::FswConfigPubSubType>> configs_;
@@ -215,6 +222,8 @@ AttackedRun run_attacked(int domain, std::vector<Attack> attacks, bool secured =
   if (secured) {
     args.push_back("--security");
     args.push_back((dir.path / "keystore").string());
+    args.push_back("--pace");  // see launch_file_in
+    args.push_back("1800");
   }
   ctest::Stdio stdio;
   stdio.out = log;
@@ -288,7 +297,12 @@ TEST(GraphAttack, StrangersConfigurationsAreRejectedAndCountedByTheSim) {
   const std::uint64_t rejected = g["rejected_strangers"].value("/fsw/config", std::uint64_t{0});
   EXPECT_GT(rejected, 0u) << g.dump(2);
   EXPECT_LE(rejected, run.sent);
-  EXPECT_EQ(count_of(run.output, "rejected /fsw/config"), rejected);
+  // One line per rejection, the first 16 then at powers of two (NodeLog::reject), and the total
+  // at the sim's end.
+  EXPECT_GE(count_of(run.output, "rejected /fsw/config"), std::min<std::uint64_t>(rejected, 16));
+  EXPECT_NE(run.output.find("rejected " + std::to_string(rejected) +
+                            " sample(s) of /fsw/config from participant 'stranger' ("),
+            std::string::npos);
   std::printf("stranger /fsw/config: %llu sent, %llu rejected by the sim\n",
               static_cast<unsigned long long>(run.sent), static_cast<unsigned long long>(rejected));
 }

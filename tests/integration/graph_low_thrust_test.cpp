@@ -169,7 +169,7 @@ TEST(LowThrustGraph, FaultInjectedOnARunningGraphIsFlownAndRecorded) {
   EXPECT_EQ(inject.exit_code, 0);
   ASSERT_TRUE(fs::exists(summary)) << output;
   const nlohmann::json j = nlohmann::json::parse(read_file(summary));
-  ASSERT_EQ(j["faults"].size(), 1u) << j["faults"].dump();
+  ASSERT_EQ(j["faults"].size(), 1u) << j["faults"].dump() << "\n" << output;
   EXPECT_EQ(j["faults"][0]["source"], "corvus-fault");
   EXPECT_EQ(j["faults"][0]["start_step"], 30);
   const nlohmann::json& e = j["episodes"][0];

@@ -2,6 +2,7 @@
 // `corvus launch` on a unique loopback domain, must fly the same trajectory (hash) and metrics as
 // the in-process environment for the same scenario, seed and policy (issue 4, "Parity"). A rogue
 // publisher of malformed commands must be rejected without changing the mission.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
@@ -41,7 +42,6 @@ constexpr int kParityDomain = 226;
 constexpr int kRogueDomain = 227;
 constexpr int kLunarDomain = 224;
 constexpr int kPacedDomain = 225;
-constexpr int kForgerDomain = 154;
 // 0.1 s of wall clock a decision step and a 50 ms command deadline: twice the margin of 3600 x,
 // at which 8 of 80 runs missed a deadline with both cores saturated by other work.
 constexpr int kPaceRate = 1800;
@@ -239,103 +239,25 @@ TEST(GraphParity, RoguePublisherIsRejectedAndMissionUnaffected) {
   ASSERT_TRUE(fs::exists(summary)) << output;
   EXPECT_GT(sent.load(), 0u);
   // The rogue writers match the nodes' readers while the (sub-second) mission runs, so which
-  // samples reach a node before it exits varies; every one that does is rejected with a reason.
+  // samples reach a node before it exits varies; every one that does is rejected as a stranger's
+  // (nodes/graph/source_gate.hpp), before its content is looked at (the content checks are
+  // components_test's and the fuzz corpora's).
   const bool commands_rejected = output.find("rejected /shield/command") != std::string::npos;
   const bool requests_rejected = output.find("rejected /policy/request") != std::string::npos;
   EXPECT_TRUE(commands_rejected || requests_rejected) << output;
-  if (commands_rejected) {
-    EXPECT_TRUE(output.find("mode 9 is not in 0..3") != std::string::npos ||
-                output.find("non-finite delta_v") != std::string::npos ||
-                output.find("not announced on /sim/clock") != std::string::npos)
-        << output;
-  }
-  if (requests_rejected) {
-    EXPECT_NE(output.find("non-finite probabilities"), std::string::npos) << output;
-  }
-  SCOPED_TRACE(output);
-  expect_parity(nlohmann::json::parse(read_file(summary)), run_in_process());
-}
-
-// A participant that reads /sim/clock and answers every boundary at once with forged
-// configurations of that very step, ahead of the executive: a 1e15-ns step, an image the imaging
-// FSM did not take (T_A reset with no access), a failed mode switch the executive never drew. The
-// sim refuses each against its own state and flies the executive's; the mission is unchanged.
-TEST(GraphParity, ForgedConfigurationsOfTheCurrentStepAreRefusedAndMissionUnaffected) {
-  TempDir dir("corvus_graph_forged_");
-  const fs::path summary = dir.path / "summary.json";
-  const fs::path log = dir.path / "launch.log";
-
-  corvus::dds::ParticipantOptions po;
-  po.name = "forger";
-  po.domain_id = kForgerDomain;
-  corvus::dds::Participant forger(po);
-  corvus::dds::Writer configs(forger, corvus::dds::topics::fsw_config);
-  std::mutex mutex;
-  std::atomic<std::uint64_t> sent{0};
-  corvus::dds::QosOverrides deep;
-  deep.depth = 64;
-  corvus::dds::ReaderOptions<corvus::msg::Clock> co;
-  co.qos = deep;
-  co.on_sample = [&](const corvus::msg::Clock& c, const auto&) {
-    if (c.episode_done()) return;
-    const std::lock_guard lock(mutex);
-    corvus::msg::FswConfig f;
-    f.header().source() = "executive";
-    f.header().step(c.header().step());
-    f.header().sim_time_ns(c.header().sim_time_ns());
-    f.command_step(c.header().step());
-    f.mode(0);  // image A, nadir, imager A (000 Sec. III)
-    f.pointing(corvus::msg::POINTING_NADIR);
-    f.instrument(corvus::msg::INSTRUMENT_IMAGER_A);
-    f.duration_ns(1'000'000'000'000'000);
-    corvus::msg::ExecutiveRecord& r = f.record();
-    r.requested_mode(0);
-    r.commanded_mode(0);
-    r.executed_mode(0);
-    r.time_since_capture_s({0.0, 0.0});
-    configs.publish(f);
-    // The scenario's step (180 s), with an image booked from nothing.
-    f.duration_ns(180'000'000'000);
-    r.image_a(true);
-    configs.publish(f);
-    r.image_a(false);  // a switch that "failed" into a mode never flown before
-    r.commanded_mode(3);
-    r.mode_switch_failed(true);
-    configs.publish(f);
-    sent += 3;
-  };
-  std::optional<corvus::dds::Reader<corvus::msg::ClockPubSubType>> clock;
-  clock.emplace(forger, corvus::dds::topics::sim_clock, co);
-  // The forger reads every stream the sim writes and the sim waits for one observer on each, so
-  // step 0 waits for the forger (a 90-step mission is over in 0.1 s: a late match forged nothing).
-  corvus::dds::Reader truth(forger, corvus::dds::topics::sim_truth);
-  corvus::dds::Reader measurement(forger, corvus::dds::topics::sim_measurement);
-  corvus::dds::Reader resources(forger, corvus::dds::topics::sim_resources);
-  corvus::dds::Reader science(forger, corvus::dds::topics::sim_science);
-  std::string text = read_file(kLaunchFile);
-  const std::string sim_line = "parameters: {seed: 1000000, mode: lockstep, config_deadline_s: 5}";
-  const std::size_t at = text.find(sim_line);
-  ASSERT_NE(at, std::string::npos) << text;
-  text.replace(at, sim_line.size(),
-               "parameters: {seed: 1000000, mode: lockstep, config_deadline_s: 5, observers: 1}");
-  for (std::size_t p = text.find("../policy/"); p != std::string::npos;
-       p = text.find("../policy/", p))
-    text.replace(p, 3, std::string(CORVUS_SOURCE_DIR) + "/");
-  const fs::path launch_file = dir.path / "forged.yaml";
-  ctest::write_text_file(launch_file, text);
-  const RunResult run = run_launch(kForgerDomain, summary, log, 45s, {}, launch_file.string());
-  clock.reset();
-  const std::string output = read_file(log);
-  ASSERT_FALSE(run.timed_out) << output;
-  ASSERT_EQ(run.exit_code, 0) << output;
-  EXPECT_GT(sent.load(), 0u);
-  EXPECT_NE(output.find("duration_ns 1000000000000000 is not the scenario's step (180000000000)"),
-            std::string::npos)
-      << output;
-  EXPECT_NE(output.find("record: "), std::string::npos) << output;
+  EXPECT_NE(output.find("from participant 'rogue' ("), std::string::npos) << output;
+  for (const std::string r :
+       {"mode 9 is not in 0..3", "non-finite delta_v", "non-finite probabilities"})
+    EXPECT_EQ(output.find(r), std::string::npos) << r;
   SCOPED_TRACE(output);
   const nlohmann::json s = nlohmann::json::parse(read_file(summary));
-  EXPECT_EQ(s.at("graph").at("configs_missing").get<int>(), 0);
+  // The rogue's writers existed before the sim: discovery showed it both.
+  std::vector<std::string> written;
+  for (const nlohmann::json& st : s.at("graph").at("strangers"))
+    if (st.value("participant", "") == "rogue")
+      for (const nlohmann::json& t : st.at("topics_written")) written.push_back(t);
+  std::sort(written.begin(), written.end());
+  EXPECT_EQ(written, (std::vector<std::string>{"/policy/request", "/shield/command"}));
   expect_parity(s, run_in_process());
 }
 

@@ -36,6 +36,7 @@
 #include <gtest/gtest.h>
 
 #include "nodes/dds/participant.hpp"
+#include "nodes/dds/tool_names.hpp"
 #include "nodes/dds/typed_endpoint.hpp"
 #include "nodes/shield/shield.hpp"
 #include "policy/env/small_body_env.hpp"
@@ -455,9 +456,11 @@ TEST(SmallBodyGraph, PacedMissionKeepsItsScheduleAndMatchesTheInProcessRun) {
 }
 
 TEST(SmallBodyGraph, RoguePublisherIsRejectedAndMissionUnaffected) {
-  // Malformed samples on the topics the small_body nodes take: a NaN estimate, a configuration
-  // for a waypoint off the grid, a schedule whose window ends before it starts, an outage of a
-  // station that is not a DSN station. Each is refused with a reason; the mission is the
+  // Malformed samples on the topics the small_body nodes take, from a participant not of the
+  // launch: a NaN estimate, a configuration for a waypoint off the grid, a schedule whose window
+  // ends before it starts, an outage of a station that is not a DSN station. Each is refused as
+  // a stranger's (nodes/graph/source_gate.hpp) before its content is looked at (the content
+  // checks are components_test's); the sim books the stranger's writers; the mission is the
   // in-process one.
   TempDir dir("corvus_sb_rogue_");
   cdds::ParticipantOptions po;
@@ -505,13 +508,21 @@ TEST(SmallBodyGraph, RoguePublisherIsRejectedAndMissionUnaffected) {
   spammer.join();
   expect_same_mission(m, in_process({}, {}));
   // Which rogue samples reach a node before the (two-second) mission ends depends on discovery
-  // under load; every one that does is refused with its reason.
-  const std::vector<std::string> reasons = {"station 'Boulder' is not a DSN station",
-                                            "window 0: end not after start", "non-finite estimate",
-                                            "waypoint 99 is not in 0..35"};
-  int seen = 0;
-  for (const std::string& r : reasons) seen += m.output.find(r) != std::string::npos ? 1 : 0;
-  EXPECT_GE(seen, 1) << "no rogue sample was rejected";
+  // under load; every one that does is refused naming the rogue, none for its content.
+  EXPECT_NE(m.output.find("from participant 'rogue' ("), std::string::npos) << m.output;
+  for (const std::string r : {"station 'Boulder' is not a DSN station",
+                              "window 0: end not after start", "non-finite estimate",
+                              "waypoint 99 is not in 0..35"})
+    EXPECT_EQ(m.output.find(r), std::string::npos) << r;
+  // The rogue's writers existed before the sim: discovery showed it every one.
+  std::vector<std::string> written;
+  for (const nlohmann::json& st : m.summary.at("graph").at("strangers"))
+    if (st.value("participant", "") == "rogue")
+      for (const nlohmann::json& t : st.at("topics_written")) written.push_back(t);
+  std::sort(written.begin(), written.end());
+  EXPECT_EQ(written, (std::vector<std::string>{"/fsw/config", "/ground/outage",
+                                               "/ground/schedule", "/nav/estimate"}))
+      << m.summary.at("graph").dump(2);
 }
 
 // ---- the outage drill ---------------------------------------------------------------------------
@@ -580,7 +591,7 @@ TEST(SmallBodyGraph, OutageAnnouncedBeforeTheGraphStartsIsFlown) {
   // This test's participant announces the outage (TRANSIENT_LOCAL) before any node exists, and
   // stays up during the mission, as `corvus outage inject` would for a graph that is not up yet.
   cdds::ParticipantOptions po;
-  po.name = "outage_announcer";
+  po.name = std::string(cdds::tool_names::outage);  // the participant corvus outage inject makes
   po.domain_id = kLateJoinerDomain;
   cdds::Participant participant(po);
   cdds::Writer writer(participant, cdds::topics::ground_outage);

@@ -685,6 +685,8 @@ TEST_F(LaunchFileTest, ResolvesEveryNodeIntoItsCommandLine) {
                                                 "--param",
                                                 "observers=0",
                                                 "--param",
+                                                "writers=sim:sim,policy:policy,ground:ground",
+                                                "--param",
                                                 "peers=policy,ground"}));
   const NodeSpec& policy = d.nodes[1];
   EXPECT_TRUE(policy.respawn);
@@ -692,6 +694,7 @@ TEST_F(LaunchFileTest, ResolvesEveryNodeIntoItsCommandLine) {
   EXPECT_EQ(policy.respawn_max_retries, 3);
   EXPECT_FALSE(policy.shutdown_on_exit);
   EXPECT_EQ(params_of(policy), (std::vector<std::string>{"scenario=earth_imaging", "observers=0",
+                                                         "writers=sim:sim,policy:policy,ground:ground",
                                                          "policy=" + dir_.str("policies/p.yaml"),
                                                          "deterministic=true"}));
   const NodeSpec& ground = d.nodes[2];
@@ -699,6 +702,7 @@ TEST_F(LaunchFileTest, ResolvesEveryNodeIntoItsCommandLine) {
   EXPECT_EQ(
       params_of(ground),
       (std::vector<std::string>{"scenario=earth_imaging",
+                                "writers=sim:sim,policy:policy,ground:ground",
                                 "outages=[{station: madrid, start_s: 100, duration_s: 600.5}]"}));
   // Process nodes run their command, with no node arguments; a program with a '/' is relative
   // to the launch file, one without is searched in PATH.
@@ -1077,8 +1081,8 @@ TEST_F(LaunchFileTest, EveryRefusalNamesTheFileAndTheKey) {
        "nodes.sim.parameters.set: element 0: expected key.path=value, got 'nonsense'"},
       {"  sim: {node: sim, parameters: {sed: 1}}\n",
        "nodes.sim.parameters.sed: unknown parameter of a sim node (it takes: scenario, seed, mode, "
-       "rate, config_deadline_s, watchdog_missed_configs, summary, set, observers, peers, "
-       "clock_hz)"},
+       "rate, config_deadline_s, watchdog_missed_configs, summary, set, observers, writers, "
+       "peers, clock_hz)"},
       {"  sim: {node: sim, parameters: {seed: 1, set: [spacecraft.mass=1]}}\n",
        "nodes.sim.parameters.set: --set spacecraft.mass=1: unknown key 'spacecraft.mass' in "
        "earth_imaging.yaml"},
@@ -1285,7 +1289,7 @@ TEST_F(LaunchFileTest, NodesParseWhatTheLauncherPasses) {
   EXPECT_EQ(error_of("sim", with({"--param", "sed=1"})),
             "corvus-sim --param sed: unknown parameter of a sim node (it takes: scenario, seed, "
             "mode, rate, config_deadline_s, watchdog_missed_configs, summary, set, observers, "
-            "peers, clock_hz)");
+            "writers, peers, clock_hz)");
   EXPECT_EQ(error_of("sim", with({"--param", "seed=1", "--param", "seed=2"})),
             "corvus-sim --param seed: given twice");
   EXPECT_EQ(error_of("sim", with({"--domain-id", "999"})),
