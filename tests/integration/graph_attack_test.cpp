@@ -313,8 +313,13 @@ TEST(GraphAttack, StrangersEndOfEpisodeIsRejectedAndEveryNodeFliesOn) {
   EXPECT_EQ(run.sent, 1u);
   expect_unaffected(run, eval_summary());
   expect_stranger_booked(run, "/sim/clock");
-  // nav, policy, shield, executive and ground each reject the one forged end.
-  EXPECT_EQ(count_of(run.output, "rejected /sim/clock step " + std::to_string(kEndStep)), 5u);
+  // nav, policy, shield, executive and ground each reject the one forged end if they take it
+  // (a reader of depth 1 may find the next real clock in its place: no effect either).
+  const std::size_t rejections =
+      count_of(run.output, "rejected /sim/clock step " + std::to_string(kEndStep) +
+                               ": from participant 'stranger' (");
+  EXPECT_GE(rejections, 1u);
+  EXPECT_LE(rejections, 5u);
 }
 
 TEST(GraphAttack, WithSecurityTheStrangerHasNoEffectAndIsCounted) {

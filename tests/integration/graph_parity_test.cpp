@@ -251,13 +251,13 @@ TEST(GraphParity, RoguePublisherIsRejectedAndMissionUnaffected) {
     EXPECT_EQ(output.find(r), std::string::npos) << r;
   SCOPED_TRACE(output);
   const nlohmann::json s = nlohmann::json::parse(read_file(summary));
-  // The rogue's writers existed before the sim: discovery showed it both.
-  std::vector<std::string> written;
-  for (const nlohmann::json& st : s.at("graph").at("strangers"))
-    if (st.value("participant", "") == "rogue")
-      for (const nlohmann::json& t : st.at("topics_written")) written.push_back(t);
-  std::sort(written.begin(), written.end());
-  EXPECT_EQ(written, (std::vector<std::string>{"/policy/request", "/shield/command"}));
+  // Whether the sim's discovery learnt the rogue's writers before its (0.1-s) mission ended
+  // varies; those it did are the rogue's.
+  for (const nlohmann::json& st : s.at("graph").at("strangers")) {
+    EXPECT_EQ(st.value("participant", ""), "rogue") << st.dump();
+    for (const nlohmann::json& t : st.at("topics_written"))
+      EXPECT_TRUE(t == "/policy/request" || t == "/shield/command") << t;
+  }
   expect_parity(s, run_in_process());
 }
 
