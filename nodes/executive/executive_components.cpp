@@ -84,8 +84,15 @@ graph::StepOutcome EarthImagingExecutiveComponent::step(std::int64_t k, const In
   if (!started_) {
     exec_.reset(*seed_);  // the episode seed seeds the mode-switch failure model
     started_ = true;
+    last_step_ = k - 1;
     if (k != 0) log.info("joined the episode at step " + std::to_string(k));
   }
+  // The link to the sim was lost: kLinkLossSteps or more steps' science never reached the
+  // executive. The first step back is flown in the safe mode, whatever the command says.
+  const std::int64_t unheard = k - last_step_ - 1;
+  last_step_ = k;
+  const bool link_lost = unheard >= kLinkLossSteps;
+  if (link_lost) command = nullptr;
   const bool in_access = science.target().in_access();
   const int commanded = command != nullptr ? command->mode() : static_cast<int>(safe_mode_);
   // The step starts from what the sim flew (equal to the executive's own record whenever every
@@ -104,9 +111,16 @@ graph::StepOutcome EarthImagingExecutiveComponent::step(std::int64_t k, const In
                      command != nullptr && command->overridden(),
                      command != nullptr ? command->shield_state() : -1, config);
   graph::outbox<msg::FswConfig>(out).send = true;
-  return stamp_config(k, science.header().sim_time_ns(), command != nullptr, "/shield/command",
-                      std::chrono::duration<double>(command_deadline_).count(), safe_mode_name_,
-                      config);
+  graph::StepOutcome outcome =
+      stamp_config(k, science.header().sim_time_ns(), command != nullptr, "/shield/command",
+                   std::chrono::duration<double>(command_deadline_).count(), safe_mode_name_,
+                   config);
+  if (link_lost)
+    outcome.safe_mode_reason = "steps " + std::to_string(k - unheard) + "-" +
+                               std::to_string(k - 1) +
+                               " never reached the executive (the link to the sim was lost): step " +
+                               std::to_string(k) + " in safe mode (" + safe_mode_name_ + ")";
+  return outcome;
 }
 
 SmallBodyExecutiveComponent::SmallBodyExecutiveComponent(const launch::ParameterSet& p)

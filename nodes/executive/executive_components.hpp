@@ -30,9 +30,13 @@
 
 namespace corvus::executive {
 
-/// 000: the mode-switch failure model (seeded by the episode seed) and the imaging FSM.
+/// 000: the mode-switch failure model (seeded by the episode seed) and the imaging FSM. After
+/// kLinkLossSteps or more steps whose science never reached it (the link to the sim lost), it
+/// flies the first step back in its safe mode.
 class EarthImagingExecutiveComponent {
  public:
+  /// As many missed steps as the sim's default watchdog (watchdog_missed_configs) waits for.
+  static constexpr std::int64_t kLinkLossSteps = 3;
   static constexpr std::string_view participant = "executive";
   static constexpr std::string_view scenario = "earth_imaging";
   using Inputs = graph::StepInputs<msg::Science, msg::Command>;
@@ -71,6 +75,7 @@ class EarthImagingExecutiveComponent {
   EarthImagingExecutive exec_;
   std::optional<std::uint64_t> seed_;
   bool started_ = false;
+  std::int64_t last_step_ = -1;  ///< the last step whose science reached the executive
 };
 
 /// 001: Table 4's configurations, the Sec. II.H durations and the 8000-s rule, on the state the

@@ -247,7 +247,9 @@ void expect_unaffected(const AttackedRun& run, const nlohmann::json& ref) {
     EXPECT_EQ(run.summary.value(key, nlohmann::json()), value) << key;
   }
   for (const auto& [key, value] : run.summary.items()) {
-    if (key != "graph") EXPECT_TRUE(ref.contains(key)) << key;
+    if (key != "graph") {
+      EXPECT_TRUE(ref.contains(key)) << key;
+    }
   }
   EXPECT_EQ(run.summary["graph"].value("configs_missing", -1), 0);
   EXPECT_EQ(run.summary["graph"].value("safe_mode_steps", -1), 0);
@@ -313,8 +315,9 @@ TEST(GraphAttack, StrangersEndOfEpisodeIsRejectedAndEveryNodeFliesOn) {
   EXPECT_EQ(run.sent, 1u);
   expect_unaffected(run, eval_summary());
   expect_stranger_booked(run, "/sim/clock");
-  // nav, policy, shield, executive and ground each reject the one forged end if they take it
-  // (a reader of depth 1 may find the next real clock in its place: no effect either).
+  // nav, policy, shield, executive and ground each reject the one forged end if it reaches them
+  // (the sim waits for the stranger's readers, but no node waits for the stranger's writer: one
+  // that has not matched it by step 30 never gets the sample).
   const std::size_t rejections =
       count_of(run.output, "rejected /sim/clock step " + std::to_string(kEndStep) +
                                ": from participant 'stranger' (");

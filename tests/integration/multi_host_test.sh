@@ -144,22 +144,29 @@ two_host_mission cut "$src/launch_configs/earth_imaging_two_hosts.yaml" --pace 3
 wait "$cutter"
 grep -q "/fsw/config is back at step" "$dir/cut.sim.log" ||
   fail "the sim never had a configuration again: $(grep "sim\]" "$dir/cut.sim.log" | tail -n 5)"
+grep -q "never reached the executive (the link to the sim was lost)" "$dir/cut.flight.log" ||
+  fail "the executive did not see the cut: $(grep "executive\]" "$dir/cut.flight.log" | tail -n 5)"
+grep "never reached the executive" "$dir/cut.flight.log" | head -n 1 | sed 's/^/  /'
 python3 - "$dir/cut.json" <<'PY' || fail "the summary does not show the cut and the recovery"
 import json, sys
 g = json.load(open(sys.argv[1]))["graph"]
 print("  graph:", {k: g[k] for k in ("steps", "configs_missing", "configs_late", "safe_mode_steps",
-                                      "missing_config_intervals", "watchdog_intervals")})
+                                      "missing_config_intervals", "watchdog_intervals",
+                                      "safe_mode_intervals")})
 gaps = g["missing_config_intervals"]
 assert gaps, "no step flew without its configuration"
-# The flight computer hears nothing while the link is down, so it commands nothing: the safe mode
-# is the sim's watchdog's (3 missed configurations: charge, sun pointing), or the executive's when
-# a step's science reached it but not its command.
-assert g["watchdog_steps"] > 0 or g["safe_mode_steps"] > 0, "no safe mode was flown"
+# The flight computer hears nothing while the link is down, so it commands nothing: the sim's
+# watchdog flies the safe configuration from the third missed configuration (charge, sun
+# pointing), and the executive, once the science reaches it again, flies the first step back in
+# its safe mode (it missed 3 steps or more), then the policy's commands again.
+assert g["watchdog_steps"] > 0, "the sim's watchdog flew nothing"
+back = gaps[-1][1] + 1
+assert [back, back] in g["safe_mode_intervals"], ("no executive safe mode at step", back)
 # 3 s of cut is 6 steps at 0.5 s; discovery and the reliable resends take a little more.
 assert 3 <= g["configs_missing"] <= 20, g["configs_missing"]
 assert all(b < g["steps"] - 20 for a, b in gaps), ("no recovery before the end", gaps)
 print(f"  recovered: {g['configs_missing']} of {g['steps']} steps flown without a configuration,"
       f" the last at step {gaps[-1][1]}")
 PY
-echo "4. the link cut for 3 s: safe mode, then the graph recovered"
+echo "4. the link cut for 3 s: the watchdog, the executive's safe mode, then the graph recovered"
 echo "multi_host: OK"
