@@ -1,6 +1,7 @@
 #include "nodes/dds/participant.hpp"
 
 #include <arpa/inet.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <charconv>
@@ -409,6 +410,12 @@ std::string_view transports_name(Transports transports) {
 
 // ---- participant -------------------------------------------------------------------------------
 
+std::string local_host_name() {
+  char host[256] = {};
+  if (::gethostname(host, sizeof host - 1) != 0) return {};
+  return host;
+}
+
 std::string guid_prefix_text(const std::uint8_t (&prefix)[12]) {
   frtps::GuidPrefix_t p;
   for (std::size_t i = 0; i < 12; ++i) p.value[i] = static_cast<frtps::octet>(prefix[i]);
@@ -438,6 +445,15 @@ void ParticipantCore::Listener::on_participant_discovery(fdds::DomainParticipant
       break;
   }
   d.name = info.info.m_participantName.to_string();
+  // "pid=N;host=H" (ParticipantCore's USER_DATA); anything else leaves pid 0.
+  const auto& user = info.info.m_userData.data_vec();
+  const std::string who(user.begin(), user.end());
+  if (who.starts_with("pid=")) {
+    const std::size_t semi = who.find(";host=");
+    const std::string pid = who.substr(4, semi == std::string::npos ? std::string::npos : semi - 4);
+    std::from_chars(pid.data(), pid.data() + pid.size(), d.pid);
+    if (semi != std::string::npos) d.host = who.substr(semi + 6);
+  }
   std::ostringstream guid;
   guid << info.info.m_guid.guidPrefix;
   d.guid_prefix = guid.str();
@@ -522,6 +538,12 @@ ParticipantCore::ParticipantCore(ParticipantOptions options)
   }
   if (const auto id = resolve_participant_id(options_.participant_id, domain_id_))
     qos.wire_protocol().participant_id = *id;
+  // Its process and host in USER_DATA (DiscoveredParticipant::pid/host): a node's source gate
+  // tells from them that the process a respawn replaces is gone.
+  {
+    const std::string who = "pid=" + std::to_string(::getpid()) + ";host=" + local_host_name();
+    qos.user_data().data_vec(std::vector<frtps::octet>(who.begin(), who.end()));
+  }
 
   factory_ = fdds::DomainParticipantFactory::get_shared_instance();
   // The listener only serves participant discovery: no status is routed to it, so reader data

@@ -69,6 +69,8 @@ struct DiscoveredParticipant {
   Event event = Event::discovered;
   std::string name;
   std::string guid_prefix;
+  std::int32_t pid = 0;  ///< its process, if it is a corvus participant (0: not announced)
+  std::string host;      ///< the host name of that process
   std::vector<LocatorInfo> metatraffic_unicast;
   std::vector<LocatorInfo> metatraffic_multicast;
   std::vector<LocatorInfo> default_unicast;
@@ -92,6 +94,8 @@ struct ParticipantAuthentication {
 
 /// The text of a GUID prefix as DiscoveredParticipant::guid_prefix gives it, from its 12 bytes.
 std::string guid_prefix_text(const std::uint8_t (&prefix)[12]);
+/// This machine's host name (gethostname), as a participant announces it.
+std::string local_host_name();
 
 /// The transports of a participant made from the embedded profile (benchmarks compare them). Every
 /// choice is confined to this host: nothing is sent beyond 127.0.0.1 and shared memory.

@@ -1,6 +1,9 @@
 #include "nodes/graph/source_gate.hpp"
 
+#include <signal.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <utility>
 
 #include "nodes/dds/tool_names.hpp"
@@ -37,7 +40,7 @@ std::string user_topic(std::string_view wire) {
 
 SourceGate::SourceGate(std::string_view scenario, const launch::ParameterSet& parameters,
                        std::string self)
-    : self_(std::move(self)) {
+    : self_(std::move(self)), host_(dds::local_host_name()) {
   const auto names = parameters.has("writers") ? parse_writers(parameters.text("writers"))
                                                : decltype(parse_writers("")){};
   const sim::Topology& topology = sim::scenario_topology(scenario);
@@ -73,6 +76,7 @@ void SourceGate::on_participant(const dds::DiscoveredParticipant& p) {
   using E = dds::DiscoveredParticipant::Event;
   if (p.event == E::discovered || p.event == E::changed) {
     known_[p.guid_prefix] = p.name;
+    if (p.pid > 0) processes_[p.guid_prefix] = {p.pid, p.host};
     return;
   }
   // Its name stays known: a sample it wrote may still wait in a reader (a tool that published a
@@ -177,7 +181,7 @@ std::optional<std::string> SourceGate::check(std::string_view topic,
     return std::nullopt;
   }
   if (b->second == prefix) return std::nullopt;
-  if (lost_.count(name) > 0) {  // the bound process is gone: its respawn takes over
+  if (lost_.count(name) > 0 || process_gone(b->second)) {  // its respawn takes over
     retired_.insert(b->second);
     b->second = prefix;
     lost_.erase(name);
@@ -187,6 +191,12 @@ std::optional<std::string> SourceGate::check(std::string_view topic,
   return count(topic, prefix, name,
                "from " + source + ", a second participant of that name while the launch's (" +
                    b->second + ") lives");
+}
+
+bool SourceGate::process_gone(const std::string& guid_prefix) const {
+  const auto p = processes_.find(guid_prefix);
+  if (p == processes_.end() || p->second.host != host_) return false;  // not to be told here
+  return ::kill(p->second.pid, 0) != 0 && errno == ESRCH;
 }
 
 bool SourceGate::was_bound(std::string_view guid_prefix) const {

@@ -9,8 +9,10 @@
 //     discovery the name that participant announced;
 //   - the first participant of the expected name the gate sees is bound to it; another one of that
 //     name is rejected while the bound one lives. A respawn takes over once the bound one is gone:
-//     removed by discovery (its lease ended), or its node's heartbeat reported not alive
-//     (liveliness lost, ~1 s; nodes/dds/heartbeat.hpp) while the process it named is not back;
+//     its process (announced in USER_DATA) no longer exists on this host, discovery removed it
+//     (its lease ended), its node's heartbeat was reported not alive (liveliness lost, ~1 s;
+//     nodes/dds/heartbeat.hpp) while the process it named is not back, or another process of the
+//     name beats;
 //   - the launch's tools that publish legitimately are accepted on their own topics only
 //     (corvus outage inject and the bridge on /ground/outage, corvus fault inject on
 //     /fault/thruster).
@@ -92,15 +94,23 @@ class SourceGate {
   void on_writer(const dds::DiscoveredWriter& w);
   void on_authentication(const dds::ParticipantAuthentication& a);
   bool allowed(std::string_view topic, std::string_view name) const;
+  /// The process of the participant of `guid_prefix` ran on this host and no longer exists.
+  bool process_gone(const std::string& guid_prefix) const;
   std::string count(std::string_view topic, const std::string& prefix, const std::string& name,
                     std::string why);
 
   std::string self_;
+  std::string host_;  // this machine's host name
   std::map<std::string, std::vector<std::string>, std::less<>> allowed_;  // topic -> names
   mutable std::mutex mutex_;
   std::map<std::string, std::string, std::less<>> known_;  // GUID prefix -> name (ever discovered)
   std::map<std::string, std::string, std::less<>> bound_;       // name -> GUID prefix
   std::map<std::string, std::int32_t, std::less<>> bound_pid_;  // name -> pid of its heartbeat
+  struct Process {
+    std::int32_t pid = 0;
+    std::string host;
+  };
+  std::map<std::string, Process, std::less<>> processes_;  // GUID prefix -> announced process
   std::set<std::string, std::less<>> lost_;                     // bound names reported not alive
   std::set<std::string, std::less<>> retired_;                  // GUID prefixes taken over
   std::vector<Rejected> rejected_;

@@ -98,7 +98,7 @@ TEST(OutageInject, ConfirmedOnlyOnceTheGroundsScheduleListsIt) {
   corvus::dds::Reader schedules(participant, corvus::dds::topics::ground_schedule);
 
   const InjectRun applied =
-      inject("--station madrid --start 3600 --duration 10000.5 --reason drill", kOutageDomain);
+      inject("--min-readers 2 --station madrid --start 3600 --duration 10000.5 --reason drill", kOutageDomain);
   ASSERT_EQ(applied.exit_code, 0) << applied.output << ground.out();
   EXPECT_NE(applied.output.find("the ground's schedule revision 1 lists it"), std::string::npos)
       << applied.output;
@@ -112,7 +112,7 @@ TEST(OutageInject, ConfirmedOnlyOnceTheGroundsScheduleListsIt) {
   EXPECT_EQ(with->outages_applied(), 1u);
 
   const InjectRun cancelled =
-      inject("--station madrid --start 3600 --duration 10000.5 --cancel", kOutageDomain);
+      inject("--min-readers 2 --station madrid --start 3600 --duration 10000.5 --cancel", kOutageDomain);
   ASSERT_EQ(cancelled.exit_code, 0) << cancelled.output << ground.out();
   EXPECT_NE(cancelled.output.find("the ground's schedule revision 2 no longer lists it"),
             std::string::npos)
@@ -122,7 +122,8 @@ TEST(OutageInject, ConfirmedOnlyOnceTheGroundsScheduleListsIt) {
   ASSERT_TRUE(without.has_value()) << ground.out();
   EXPECT_TRUE(without->outages().empty());
 
-  // The other reader got both, as the command line said.
+  // The other reader got both, as the command line said (--min-readers 2: the verb waited for it
+  // too, so it cannot have left before this reader matched its writer).
   const std::vector<msg::Outage> got = take_outages(reader, 2);
   ASSERT_EQ(got.size(), 2u);
   EXPECT_EQ(got[0].station().to_string(), "madrid");
