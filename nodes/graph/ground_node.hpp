@@ -69,12 +69,8 @@ int run_ground_node(const launch::NodeArguments& args, NodeLog& log, G& g) {
   // The clock only from the launch's sim, outages only from the launch's writers and
   // `corvus outage inject` (source_gate.hpp).
   SourceGate sources(G::scenario, args.parameters, args.name);
-  dds::ParticipantOptions participant_opts = participant_options(args);
-  sources.attach(participant_opts);
-  dds::Participant participant(participant_opts);
-  dds::HeartbeatMonitorOptions monitor_opts;
-  monitor_opts.on_change = [&sources](const dds::NodeHealth& h) { sources.on_health(h); };
-  dds::HeartbeatMonitor monitor(participant, monitor_opts);
+  dds::Participant participant = sources.participant(participant_options(args));
+  dds::HeartbeatMonitor monitor(participant, sources.monitor_options());
   dds::HeartbeatPublisher heartbeat(participant);
   heartbeat.set_state(msg::NODE_STARTING, std::string(g.starting_detail()));
   dds::Writer schedule_w(participant, topic_of<msg::Schedule>());

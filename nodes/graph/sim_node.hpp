@@ -125,9 +125,7 @@ int run_sim_node(const launch::NodeArguments& args, NodeLog& log, M& m) {
   // Configurations, schedules and observed streams only from the launch's writers
   // (source_gate.hpp); the summary books what was rejected, and the strangers discovery saw.
   SourceGate sources(M::scenario, p, args.name);
-  dds::ParticipantOptions participant_opts = participant_options(args);
-  sources.attach(participant_opts);
-  dds::Participant participant(participant_opts);
+  dds::Participant participant = sources.participant(participant_options(args));
   PeerStart peer_start(participant, p,
                        [&sources](const dds::NodeHealth& h) { sources.on_health(h); });
   dds::HeartbeatPublisher heartbeat(participant);

@@ -28,6 +28,7 @@
 #include <set>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <fastdds/dds/subscriber/SampleInfo.hpp>
@@ -50,6 +51,17 @@ class SourceGate {
   /// Sets the discovery and authentication callbacks of `options` (before the participant is
   /// made; the gate must outlive the participant).
   void attach(dds::ParticipantOptions& options);
+  /// The node's participant, made from `options` with this gate attached.
+  dds::Participant participant(dds::ParticipantOptions options) {
+    attach(options);
+    return dds::Participant(std::move(options));
+  }
+  /// A heartbeat monitor's options that report to this gate (on_health).
+  dds::HeartbeatMonitorOptions monitor_options() {
+    dds::HeartbeatMonitorOptions o;
+    o.on_change = [this](const dds::NodeHealth& h) { on_health(h); };
+    return o;
+  }
   /// A heartbeat monitor's change (nodes/dds/heartbeat.hpp): a bound node reported not alive may
   /// be taken over by a new participant of its name.
   void on_health(const dds::NodeHealth& health);
@@ -118,8 +130,10 @@ class SourceGate {
   std::set<std::string, std::less<>> unauthenticated_;
 };
 
-/// Takes every waiting /sim/clock sample of the launch's sim (others are rejected by `sources`),
-/// as take_clocks (nodes/step/node_runtime.hpp) does.
+/// Takes every /sim/clock sample waiting on `reader`: rejects a stranger's (`sources`) and
+/// malformed ones, tells the gate the step, and calls `on_clock` for each accepted sample.
+/// Returns true once a clock says the episode is done. Every node that follows the sim's clock
+/// calls this once per wake-up.
 template <class R, class OnClock>
 bool take_clocks(R& reader, typename R::Message& clock, StepGate& gate, SourceGate& sources,
                  NodeLog& log, OnClock&& on_clock) {

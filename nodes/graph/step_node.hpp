@@ -95,12 +95,8 @@ int run_step_node(const launch::NodeArguments& args, NodeLog& log, C& c) {
   dds::install_shutdown_handlers();
   // Each step input only from the launch's writer of its topic (source_gate.hpp).
   SourceGate sources(C::scenario, args.parameters, args.name);
-  dds::ParticipantOptions participant_opts = participant_options(args);
-  sources.attach(participant_opts);
-  dds::Participant participant(participant_opts);
-  dds::HeartbeatMonitorOptions monitor_opts;
-  monitor_opts.on_change = [&sources](const dds::NodeHealth& h) { sources.on_health(h); };
-  dds::HeartbeatMonitor monitor(participant, monitor_opts);
+  dds::Participant participant = sources.participant(participant_options(args));
+  dds::HeartbeatMonitor monitor(participant, sources.monitor_options());
   dds::HeartbeatPublisher heartbeat(participant);
   heartbeat.set_state(msg::NODE_STARTING, std::string(c.starting_detail()));
 

@@ -83,25 +83,6 @@ class StepGate {
 /// nullopt for a well-formed /sim/clock sample, else the reason (every scenario's nodes).
 std::optional<std::string> check_clock(const msg::Clock& m);
 
-/// Takes every /sim/clock sample waiting on `reader`: rejects malformed ones, tells the gate the
-/// step, and calls `on_clock` for each accepted sample. Returns true once a clock says the episode
-/// is done. Every node that follows the sim's clock calls this once per wake-up.
-template <class R, class OnClock>
-bool take_clocks(R& reader, typename R::Message& clock, StepGate& gate, NodeLog& log,
-                 OnClock&& on_clock) {
-  bool done = false;
-  while (reader.take(clock)) {
-    if (auto why = check_clock(clock)) {
-      log.reject(reader.topic().name, clock.header().step(), *why);
-      continue;
-    }
-    gate.observe_clock(clock.header().step());
-    on_clock(clock);
-    if (clock.episode_done()) done = true;
-  }
-  return done;
-}
-
 /// Refuses (config::ConfigError, one line) a scenario the node executables do not fly yet.
 void require_earth_imaging(const launch::ParameterSet& parameters, std::string_view node);
 

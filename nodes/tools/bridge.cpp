@@ -142,7 +142,7 @@ class Bridge {
     }
   }
 
-  void text_message(Handle h, Client& client, const std::string& text) {
+  void text_message(Handle /*h*/, Client& client, const std::string& text) {
     const Json j = Json::parse(text, nullptr, false);
     if (j.is_discarded() || !j.is_object() || !j.contains("op") || !j["op"].is_string())
       throw std::runtime_error("not a JSON object with an op: ignored");

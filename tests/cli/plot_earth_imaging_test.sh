@@ -56,16 +56,8 @@ PY
 [ "$(grep -c "^  $dir/boulder_only.*: earth_imaging_boulder_only.*, seed $seed: " "$dir/printed.txt")" -eq 2 ] ||
   fail "Fig. 5 does not list both runs"
 # A corrupt bag is refused with one line naming it, and nothing is written.
-cp -r "$dir/boulder_only" "$dir/corrupt"
-for f in "$dir/corrupt"/*; do  # the storage file (MCAP or sqlite3), not metadata.yaml
-  [ "$(basename "$f")" = metadata.yaml ] || printf 'not a bag %.0s' $(seq 1 400) > "$f"
-done
-if "$src/scripts/plot_earth_imaging" "$dir/corrupt" "$dir/out2" > /dev/null 2> "$dir/err.txt"; then
-  fail "a corrupt bag was accepted"
-fi
-[ "$(wc -l < "$dir/err.txt")" -eq 1 ] || fail "more than one line: $(cat "$dir/err.txt")"
-grep -q "$dir/corrupt" "$dir/err.txt" || fail "the refusal does not name the bag: $(cat "$dir/err.txt")"
-[ ! -e "$dir/out2" ] || fail "a refused run wrote $dir/out2"
+source "$src/tests/cli/plot_refusals.sh"
+refuses_corrupt_bag "$src/scripts/plot_earth_imaging" "$dir/boulder_only" "$dir"
 # The eval JSON has no steps: refused, naming it.
 if "$src/scripts/plot_earth_imaging" "$dir/eval.json" "$dir/out3" > /dev/null 2> "$dir/err.txt"; then
   fail "an eval JSON was accepted"

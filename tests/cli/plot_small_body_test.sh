@@ -65,14 +65,6 @@ for f in fig11_map_coverage fig13_hill_trajectory fig15_resources; do
 done
 [ ! -e "$dir/out_truth/fig14_ekf_error.png" ] || fail "fig14 drawn without a covariance"
 # A corrupt bag is refused with one line naming it, and nothing is written.
-cp -r "$dir/nav" "$dir/corrupt"
-for f in "$dir/corrupt"/*; do  # the storage file (MCAP or sqlite3), not metadata.yaml
-  [ "$(basename "$f")" = metadata.yaml ] || printf 'not a bag %.0s' $(seq 1 400) > "$f"
-done
-if "$src/scripts/plot_small_body" "$dir/corrupt" "$dir/out2" > /dev/null 2> "$dir/err.txt"; then
-  fail "a corrupt bag was accepted"
-fi
-[ "$(wc -l < "$dir/err.txt")" -eq 1 ] || fail "more than one line: $(cat "$dir/err.txt")"
-grep -q "$dir/corrupt" "$dir/err.txt" || fail "the refusal does not name the bag: $(cat "$dir/err.txt")"
-[ ! -e "$dir/out2" ] || fail "a refused run wrote $dir/out2"
+source "$src/tests/cli/plot_refusals.sh"
+refuses_corrupt_bag "$src/scripts/plot_small_body" "$dir/nav" "$dir"
 echo "plot_small_body: OK"

@@ -927,6 +927,11 @@ TEST_F(LaunchFileTest, AMultiHostLaunchRefusesWhatItCannotPlace) {
             f + "discovery.host: 'moon' is not a host of this launch (flight, simulation)");
   EXPECT_EQ(refusal(with(kTwoHosts, "mode: server", "mode: peers"), o),
             f + "discovery.host: allowed only with mode: server");
+  LaunchOptions secured = o;
+  secured.security_dir = dir_.str("keystore");
+  EXPECT_EQ(refusal(kTwoHosts, secured),
+            "--security: DDS Security cannot go through a discovery server with Fast DDS 2.9 (its "
+            "secured clients abort); use discovery: {mode: peers}");
   o.summary_path = dir_.str("run.json");
   EXPECT_EQ(refusal(kTwoHosts, o), "--summary " + dir_.str("run.json") +
                                        ": the sim runs on host simulation, not flight: give "
