@@ -144,9 +144,12 @@ two_host_mission cut "$src/launch_configs/earth_imaging_two_hosts.yaml" --pace 3
 wait "$cutter"
 grep -q "/fsw/config is back at step" "$dir/cut.sim.log" ||
   fail "the sim never had a configuration again: $(grep "sim\]" "$dir/cut.sim.log" | tail -n 5)"
-grep -q "never reached the executive (the link to the sim was lost)" "$dir/cut.flight.log" ||
+# The executive enters its safe mode: on the steps it never heard of, or, when the reliable
+# resend brings the held science before its clock, on the step whose command cannot come in time.
+grep -E -q "executive\].*(never reached the executive|: safe mode \(charge)" "$dir/cut.flight.log" ||
   fail "the executive did not see the cut: $(grep "executive\]" "$dir/cut.flight.log" | tail -n 5)"
-grep "never reached the executive" "$dir/cut.flight.log" | head -n 1 | sed 's/^/  /'
+grep -E "executive\].*(never reached the executive|: safe mode \(charge)" "$dir/cut.flight.log" |
+  head -n 1 | sed 's/^/  /'
 python3 - "$dir/cut.json" <<'PY' || fail "the summary does not show the cut and the recovery"
 import json, sys
 g = json.load(open(sys.argv[1]))["graph"]
@@ -157,11 +160,12 @@ gaps = g["missing_config_intervals"]
 assert gaps, "no step flew without its configuration"
 # The flight computer hears nothing while the link is down, so it commands nothing: the sim's
 # watchdog flies the safe configuration from the third missed configuration (charge, sun
-# pointing), and the executive, once the science reaches it again, flies the first step back in
-# its safe mode (it missed 3 steps or more), then the policy's commands again.
+# pointing), and the executive, once the science reaches it again, flies a step in its safe mode
+# (the first step back after 3 or more it missed, or one whose command cannot come in time),
+# then the policy's commands again.
 assert g["watchdog_steps"] > 0, "the sim's watchdog flew nothing"
-back = gaps[-1][1] + 1
-assert [back, back] in g["safe_mode_intervals"], ("no executive safe mode at step", back)
+back = [iv for iv in g["safe_mode_intervals"] if gaps[0][0] <= iv[0] <= gaps[-1][1] + 1]
+assert back, ("no executive safe mode at the cut's end", gaps, g["safe_mode_intervals"])
 # 3 s of cut is 6 steps at 0.5 s; discovery and the reliable resends take a little more.
 assert 3 <= g["configs_missing"] <= 20, g["configs_missing"]
 assert all(b < g["steps"] - 20 for a, b in gaps), ("no recovery before the end", gaps)
