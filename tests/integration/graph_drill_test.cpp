@@ -561,7 +561,10 @@ TEST(GraphDrill, ALaunchCleansWhatAKilledLaunchLeftOnItsDomain) {
 
 // The executive killed for good: without the watchdog the sim would fly its last configuration
 // (imaging, nadir) to the end. After `watchdog_missed_configs` misses in a row it flies the
-// scenario's safe configuration (charge, sun pointing) and the summary says from when.
+// scenario's safe configuration (charge, sun pointing) and the summary says from when. The sim's
+// deadline (0.35 s) is longer than the executive's for a command (kCommandDeadlineS): while the
+// executive lives, a late command still gives a configuration in time (at 0.1 s, step 0 was
+// held once in CI, its command slow under the other test's load).
 TEST(GraphDrill, WithTheExecutiveDeadTheWatchdogFliesTheSafeConfigurationAndSaysWhen) {
   constexpr std::int64_t kKillExecutiveStep = 30;
   constexpr int kWatchdogMisses = 3;
@@ -583,7 +586,7 @@ TEST(GraphDrill, WithTheExecutiveDeadTheWatchdogFliesTheSafeConfigurationAndSays
                             ", deterministic: true}\n" +
                             "  nav:\n    node: nav\n    parameters: {mode: truth}\n" +
                             "  sim:\n    node: sim\n    parameters: {seed: 1000000, mode: "
-                            "lockstep, config_deadline_s: 0.1, watchdog_missed_configs: " +
+                            "lockstep, config_deadline_s: 0.35, watchdog_missed_configs: " +
                             std::to_string(kWatchdogMisses) + "}\n    on_exit: shutdown\n");
   ctest::NodeKiller killer("corvus-executiv", kKillExecutiveStep);  // comm: 15 characters
   std::string output;
