@@ -299,18 +299,16 @@ LaunchDescription load_launch_description(const std::string& file, const LaunchO
     if (!dir.empty()) out.security_dir = absolute_normal(dir, base).string();
   }
   if (!out.security_dir.empty()) {
+    const std::string key = options.security_dir ? std::string("--security") : out.file + ": security";
     std::error_code ec;
     if (fs::exists(out.security_dir, ec) && !fs::is_directory(out.security_dir, ec))
-      throw ConfigError(
-          (options.security_dir ? std::string("--security") : out.file + ": security") + ": " +
-          out.security_dir + " is not a directory");
+      throw ConfigError(key + ": " + out.security_dir + " is not a directory");
     // Fast DDS 2.9's secured clients abort on an assertion (SecurityManager::encode_rtps_message)
     // with a discovery server, secured or not (docs/node_graph.md, "Two machines").
     if (discovery_server)
-      throw ConfigError(
-          (options.security_dir ? std::string("--security") : out.file + ": security") +
-          ": DDS Security cannot go through a discovery server with Fast DDS 2.9 (its secured "
-          "clients abort); use discovery: {mode: peers}");
+      throw ConfigError(key +
+                        ": DDS Security cannot go through a discovery server with Fast DDS 2.9 "
+                        "(its secured clients abort); use discovery: {mode: peers}");
   }
 
   if (root.has("shutdown")) {
