@@ -32,6 +32,17 @@ function(corvus_integration_test name)
                        FIXTURES_REQUIRED dds_shm LABELS integration)
 endfunction()
 
+# corvus_realtime_test(NAME LIBRARIES...): an integration test whose assertions are wall-clock
+# bounds (safe mode within the command deadline plus a margin, a publisher's rate, a paced
+# schedule). It runs alone (RUN_SERIAL): its bounds are the graph's on this machine, not the
+# graph's while another test's seven node processes share the two cores. In CI each of these
+# failed at least once beside another test (docs/reliability.md, "The suite's own timing").
+function(corvus_realtime_test name)
+  corvus_test_executable(integration ${name} ${ARGN})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE
+                       FIXTURES_REQUIRED dds_shm LABELS integration)
+endfunction()
+
 corvus_unit_test(allocation_counter_test)
 corvus_unit_test(attitude_control_test corvus_sim)
 corvus_unit_test(attitude_test corvus_sim)
@@ -74,16 +85,16 @@ corvus_integration_test(dds_layer_test corvus_dds corvus_test_support)
 corvus_integration_test(dds_security_test corvus_dds corvus_test_support nlohmann_json::nlohmann_json)
 corvus_integration_test(dds_transport_test corvus_dds corvus_test_support)
 corvus_integration_test(graph_attack_test corvus_dds corvus_eval corvus_test_support)
-corvus_integration_test(graph_drill_test corvus_dds corvus_sim corvus_test_support)
+corvus_realtime_test(graph_drill_test corvus_dds corvus_sim corvus_test_support)
 corvus_integration_test(graph_outage_test corvus_dds corvus_test_support)
 corvus_integration_test(graph_parity_test corvus_dds corvus_eval corvus_test_support)
 corvus_integration_test(graph_low_thrust_test corvus_eval corvus_test_support)
 corvus_integration_test(dds_malformed_test corvus_tools corvus_test_support)
-corvus_integration_test(graph_small_body_test corvus_dds corvus_eval corvus_test_support)
+corvus_realtime_test(graph_small_body_test corvus_dds corvus_eval corvus_test_support)
 corvus_integration_test(graph_start_test corvus_graph corvus_test_support)
 corvus_integration_test(graph_tools_test corvus_graph corvus_tools corvus_test_support)
 corvus_integration_test(launch_test corvus_launch corvus_launch_checks corvus_dds)
-corvus_integration_test(topic_tools_test corvus_tools)
+corvus_realtime_test(topic_tools_test corvus_tools)
 
 add_executable(corvus_test_shm_cleanup ${CMAKE_CURRENT_SOURCE_DIR}/shm_cleanup_main.cpp)
 target_link_libraries(corvus_test_shm_cleanup PRIVATE corvus_dds)
@@ -295,6 +306,7 @@ add_test(NAME cli.plot_small_body
                  ${CMAKE_SOURCE_DIR} 213)
 set_tests_properties(cli.plot_earth_imaging cli.plot_small_body PROPERTIES LABELS integration
                      TIMEOUT 300 FIXTURES_REQUIRED dds_shm)
+set_tests_properties(cli.plot_small_body PROPERTIES RUN_SERIAL TRUE)  # as corvus_realtime_test
 
 # A graph across two machines, made here of two network namespaces and a veth pair (issue 17;
 # tests/integration/multi_host_test.sh): the discovery server and the unicast peers. It makes and
@@ -303,7 +315,7 @@ add_test(NAME integration.multi_host
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/integration/multi_host_test.sh ${CORVUS_EXE}
                  ${CMAKE_SOURCE_DIR} 215)
 set_tests_properties(integration.multi_host PROPERTIES LABELS integration TIMEOUT 300
-                     SKIP_RETURN_CODE 77)
+                     SKIP_RETURN_CODE 77 RUN_SERIAL TRUE)  # the link cut's timing: alone
 
 # corvus train / eval on 1, 2 and 3 MPI ranks (issue 19): the same bytes as one process, resume
 # across rank counts, agreed refusals, a killed rank (tests/mpi/ranks_test.sh). Shared memory and
