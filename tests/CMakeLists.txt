@@ -78,6 +78,7 @@ corvus_unit_test(sun_test corvus_sim)
 corvus_unit_test(time_test corvus_sim)
 corvus_unit_test(trained_policy_test corvus_eval corvus_test_support)
 corvus_unit_test(trained_small_body_policy_test corvus_eval corvus_test_support)
+corvus_unit_test(trained_small_body_paper_policy_test corvus_eval corvus_test_support)
 
 corvus_integration_test(bag_export_test corvus_tools corvus_test_support)
 corvus_integration_test(bag_test corvus_tools corvus_test_support)
