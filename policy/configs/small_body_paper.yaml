@@ -53,9 +53,7 @@ schedules: []                   # no environment-parameter schedules
 checkpoint_every_updates: 25    # every 100,000 steps
 log_every_updates: 5            # a progress line every 20,000 steps
 
-# Note on the budget. A 7-day small_body episode is ~270-300 decision steps of the full simulator
-# (rigid-body attitude at 1 s, map checks at 10 s): about 1000 environment steps per second per
-# core, and 100 epochs of a 320-wide network over 4000 samples take about as long again. Measured
-# here with --threads 2: 650-970 steps per second including learning, so these 2e6 steps (500
-# updates) take 35-50 minutes. The paper's total is unstated (it trained on a 64-core node);
-# edit total_steps for a longer run.
+# Note on the budget. Measured here (2026-12-25) with --threads 1, the other core training too:
+# 900-980 environment steps per second including learning (40 % of it the rollouts), so these
+# 3e6 steps (750 updates) took 55 minutes. The paper's total is unstated (it trained
+# on a 64-core node); edit total_steps for a longer run.

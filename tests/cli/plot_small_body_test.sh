@@ -27,8 +27,8 @@ policy="$src/policy/trained/small_body_navigation.yaml"
 cat "$dir/printed.txt"
 /usr/bin/python3 "$src/tests/cli/check_png.py" 400 600 \
   $(for f in fig11_map_coverage fig13_hill_trajectory fig14_ekf_error fig15_resources fig16_covariance; do echo "$dir/out/$f.png"; done)
-# On a difference, the graph's own account of the launch (CI once saw a mean position error 0.04 %
-# off with every integer equal): the nodes' warnings and the summary's graph section.
+# On a difference, the launch's own account (CI once saw a mean position error 0.04 % off with
+# every integer equal): its nodes' warning and rejection lines.
 explain() {
   grep -E "joined|safe|late|held|reject|warn|WARN" "$dir/nav.log" | head -n 20 >&2 || true
   fail "the bag's numbers differ from corvus eval's"

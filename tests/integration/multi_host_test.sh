@@ -146,10 +146,10 @@ grep -q "/fsw/config is back at step" "$dir/cut.sim.log" ||
   fail "the sim never had a configuration again: $(grep "sim\]" "$dir/cut.sim.log" | tail -n 5)"
 # The executive enters its safe mode: on the steps it never heard of, or, when the reliable
 # resend brings the held science before its clock, on the step whose command cannot come in time.
-grep -E -q "executive\].*(never reached the executive|: safe mode \(charge)" "$dir/cut.flight.log" ||
+entered_safe_mode='executive\].*(never reached the executive|: safe mode \(charge)'
+grep -E -q "$entered_safe_mode" "$dir/cut.flight.log" ||
   fail "the executive did not see the cut: $(grep "executive\]" "$dir/cut.flight.log" | tail -n 5)"
-grep -E "executive\].*(never reached the executive|: safe mode \(charge)" "$dir/cut.flight.log" |
-  head -n 1 | sed 's/^/  /'
+grep -E "$entered_safe_mode" "$dir/cut.flight.log" | head -n 1 | sed 's/^/  /'
 python3 - "$dir/cut.json" <<'PY' || fail "the summary does not show the cut and the recovery"
 import json, sys
 g = json.load(open(sys.argv[1]))["graph"]
